@@ -31,6 +31,15 @@
 #define CURVEPATCH_TESS_SIDE 8
 #endif
 #endif
+// The bound loops run CURVEPATCH_TESS_ROWS x CURVEPATCH_TESS_COLUMNS guarded
+// iterations (unrolled): a curve program sets COLUMNS to 1, since its nets
+// are one row (n = 0), so that it does not pay for SIDE^2 guarded bodies.
+#ifndef CURVEPATCH_TESS_ROWS
+#define CURVEPATCH_TESS_ROWS CURVEPATCH_TESS_SIDE
+#endif
+#ifndef CURVEPATCH_TESS_COLUMNS
+#define CURVEPATCH_TESS_COLUMNS CURVEPATCH_TESS_SIDE
+#endif
 
 struct BendBounds {
     float uu;
@@ -58,8 +67,8 @@ BendBounds second_derivative_bounds(in vec4 q[CURVEPATCH_TESS_NET_POINTS], int m
     float w_u = 0.0, w_v = 0.0, w_uu = 0.0, w_vv = 0.0, w_uv = 0.0;
     // Constant trip counts with guards (unrolled; constant indices): llvmpipe
     // mis-evaluated the run-time-indexed form of these loops.
-    for (int i = 0; i < CURVEPATCH_TESS_SIDE; ++i) {
-        for (int j = 0; j < CURVEPATCH_TESS_SIDE; ++j) {
+    for (int i = 0; i < CURVEPATCH_TESS_ROWS; ++i) {
+        for (int j = 0; j < CURVEPATCH_TESS_COLUMNS; ++j) {
             if (i > m || j > n) {
                 continue;
             }

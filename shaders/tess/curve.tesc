@@ -8,7 +8,8 @@
 #define CURVEPATCH_MAX_POINTS 32
 #endif
 #define CURVEPATCH_TESS_NET_POINTS CURVEPATCH_MAX_POINTS
-#define CURVEPATCH_TESS_SIDE CURVEPATCH_MAX_POINTS
+#define CURVEPATCH_TESS_ROWS CURVEPATCH_MAX_POINTS
+#define CURVEPATCH_TESS_COLUMNS 1
 #include "lib/buffers.glsl"
 #include "lib/tess_levels.glsl"
 #include "lib/tess_uniforms.glsl"
