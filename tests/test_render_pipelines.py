@@ -191,6 +191,40 @@ def test_editing_a_control_point_updates_the_drawn_curve(ctx, pipeline):
     assert after[45, 30, 0] < 100 and before[45, 30, 0] > 200
 
 
+
+@pytest.mark.parametrize("pipeline", ("tessellation", "compute"))
+def test_curve_programs_are_sized_by_degree_and_follow_an_edit_that_raises_it(ctx, pipeline):
+    """A cubic gets the 4-point curve program; an edit to degree 9 switches to the 16-point one and draws
+    what a fresh renderer of the edited scene draws (a 4-point program would leave the curve out)."""
+    cubic = [[-20, -10], [-5, 20], [5, -20], [20, 10]]
+    high = [[-20 + 4.4 * k, 15 * (-1) ** k] for k in range(10)]
+    spec = {"type": "bezier", "control_points": cubic, "style": {"color": "black", "width": 3}}
+    camera = {"projection": "orthographic", "height": 50, "eye": [0, 0, 10], "target": [0, 0, 0]}
+    scene = _scene(spec, camera=camera, background="white")
+    with OffscreenRenderer(scene, 60, 50, samples=1, pipeline=pipeline, ctx=ctx) as offscreen:
+        offscreen.render(offscreen.camera())
+        primitives = offscreen.renderer._items[0].curves.primitives
+        assert primitives.curve_defines() == {"CURVEPATCH_MAX_POINTS": 4}
+        scene.objects[0].update(control_points=high)
+        edited = offscreen.render(offscreen.camera())
+        assert primitives.curve_defines() == {"CURVEPATCH_MAX_POINTS": 16}
+    fresh = render(_scene({**spec, "control_points": high}, camera=camera, background="white"), 60, 50, samples=1,
+                   pipeline=pipeline, ctx=ctx)
+    assert (edited[..., 0] < 128).sum() > 100
+    np.testing.assert_array_equal(edited, fresh)
+
+
+@pytest.mark.parametrize("pipeline", ("tessellation", "compute"))
+def test_sized_curve_programs_draw_what_the_largest_program_draws(ctx, pipeline, monkeypatch):
+    """Spare capacity adds no arithmetic: the hair scene's 4-point program and the 32-point one give the
+    same pixels."""
+    from renderer.pipelines.gpu_objects import GpuPrimitives
+
+    sized = render(EQUIVALENCE_SCENES["hair"](), 160, 120, samples=1, pipeline=pipeline, ctx=ctx)
+    monkeypatch.setattr(GpuPrimitives, "curve_defines", lambda self: {"CURVEPATCH_MAX_POINTS": 32})
+    largest = render(EQUIVALENCE_SCENES["hair"](), 160, 120, samples=1, pipeline=pipeline, ctx=ctx)
+    np.testing.assert_array_equal(sized, largest)
+
 # -- what was drawn ------------------------------------------------------------------------------------------
 
 COUNTED_SCENE = {

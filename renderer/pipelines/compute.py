@@ -49,9 +49,9 @@ def dispatch(ctx: moderngl.Context, program, items: int) -> None:
 class ComputePipeline(Pipeline):
     name = "compute"
 
-    def kernel(self, name: str, source=None):
-        """A compute program (cached by the loader per context)."""
-        return shaders.compile_compute(self.ctx, source if source is not None else name)
+    def kernel(self, name: str, source=None, defines: dict | None = None):
+        """A compute program (cached by the loader per context and defines)."""
+        return shaders.compile_compute(self.ctx, source if source is not None else name, defines)
 
     def curves(self, obj) -> "ComputeCurves":
         return ComputeCurves(self, obj)
@@ -101,7 +101,7 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
         self.obj = obj
         self.parametric = self.primitives.update_object_curves(obj)
         if self.parametric is None:
-            self.kernel = self.pipeline.kernel("render/mesh_curves.comp")
+            self.kernel = self.pipeline.kernel("render/mesh_curves.comp", defines=self.primitives.curve_defines())
         else:
             self.kernel = self.pipeline.kernel(
                 None, parametric_source(self.parametric, "render/mesh_parametric.comp"))

@@ -51,10 +51,12 @@ class TessellationPipeline(Pipeline):
         return {"u_level_mode": LEVELS_SCREEN, "u_max_level": float(self.cap),
                 "u_subdivisions": math.ceil(densest / self.cap)}
 
-    def curve_program(self):
-        return self.programs.get("tess-curves", vertex="tess/patch.vert", tess_control="tess/curve.tesc",
-                                 tess_evaluation="tess/curve.tese", geometry="render/stroke.geom",
-                                 fragment="render/stroke.frag", defines={"SEGMENT_CURVE_TABLE": 1})
+    def curve_program(self, sizes: dict[str, int]):
+        """The Bezier-segment program sized by ``sizes`` (:meth:`GpuPrimitives.curve_defines`)."""
+        return self.programs.get(f"tess-curves-{sizes['CURVEPATCH_MAX_POINTS']}", vertex="tess/patch.vert",
+                                 tess_control="tess/curve.tesc", tess_evaluation="tess/curve.tese",
+                                 geometry="render/stroke.geom", fragment="render/stroke.frag",
+                                 defines={"SEGMENT_CURVE_TABLE": 1, **sizes})
 
     def parametric_program(self, curve):
         return self.programs.get(f"tess-parametric-{curve!r}", vertex="tess/patch.vert",
@@ -95,7 +97,7 @@ class TessCurves(CurveDrawable):
         self.obj = obj
         self.parametric = self.primitives.update_object_curves(obj)
         program = (self.pipeline.parametric_program(self.parametric) if self.parametric is not None
-                   else self.pipeline.curve_program())
+                   else self.pipeline.curve_program(self.primitives.curve_defines()))
         self.piece_count = 1 if self.parametric is not None else self.primitives.count
         if program is not self.program:
             if self.vao is not None:
