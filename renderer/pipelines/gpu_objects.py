@@ -13,7 +13,12 @@ how many segments the densest primitive will ask for, to split the draw into
 :func:`screen_counts` computes on the CPU exactly the bound the GPU's
 control stage computes (the projected, rational net of each primitive).
 The compute and cpu pipelines use the same counts, so all three sample the
-same parameters. Curve pieces also keep an object-space *bend bound*
+same parameters. That exact bound costs a few microseconds per net, which
+for 100,000 hair strands (700,000 nets) would be seconds per frame; so the
+tessellation pipeline first asks :class:`NetExtent` for one bound over all
+of an object's nets, from maxima gathered once when the object is packed,
+in O(1) per frame. Only where that bound exceeds the cap (a split may be
+needed) are the nets bounded one by one. Curve pieces also keep an object-space *bend bound*
 ``M >= |C''|`` (Wang's ``n (n - 1) max_i |P_(i+2) - 2 P_(i+1) + P_i|`` for
 polynomial pieces, the rational bound of :mod:`renderer.tessellation_levels`
 otherwise), the compute pipeline's fallback where no screen-space bound
@@ -22,7 +27,9 @@ exists.
 
 from __future__ import annotations
 
+import itertools
 import math
+from dataclasses import dataclass
 
 import moderngl
 import numpy as np
@@ -88,6 +95,106 @@ def screen_counts(nets: np.ndarray, mvp: np.ndarray, viewport, tolerance_px: flo
     return counts
 
 
+
+def _max_difference_norm(nets: np.ndarray, orders: tuple[int, int]) -> float:
+    """``max |D q|`` over stacked nets ``(k, m + 1, n + 1, 4)`` for the difference ``D`` of ``orders``
+    (``(i, j)``: ``i``-th difference along u, ``j``-th along v); 0 where the net is too small."""
+    differences = nets
+    for axis, order in zip((1, 2), orders):
+        if differences.shape[axis] <= order:
+            return 0.0
+        differences = np.diff(differences, order, axis=axis) if order else differences
+    return float(np.sqrt(np.einsum("...c,...c->...", differences, differences)).max())
+
+
+@dataclass(frozen=True)
+class NetExtent:
+    """Maxima over all of an object's nets that bound every net's screen-space count at once.
+
+    :func:`screen_counts` bounds a net ``q_i = (w_i P_i, w_i)`` projected to
+    pixels: with ``W(P) = g . P + g0`` the clip ``w`` (one row of the MVP)
+    and ``N(P) = W pix = H P + h`` (the viewport rows), the projected net has
+    weights ``w_i W(P_i)`` and ``a_i = w_i W(P_i) (pix_i - c) = L_c q_i``,
+    ``L_c = [H | h] - c [g | g0]``, ``c`` the centre of its pixel box. So its
+    differences are ``|D a| <= ||L_c|| |D q|`` and ``|D w| <= |(g, g0)| |D q|``,
+    its smallest weight is at least ``min w * min W`` and its radius at most
+    ``(max ||H - c g^T|| / min W) * diameter / sqrt(2)`` (the Lipschitz bound of
+    ``pix`` times the net's size). Over the control-point box (all corners in
+    front of the eye) ``W`` is smallest at a corner, ``c`` lies in the box
+    of the projected corners and ``||L_c||`` is convex in ``c``, so its
+    largest value is at one of that box's corners. The quotient-rule bound
+    grows with every one of these, so the object's maxima of
+    ``d1 = (m max|D_u q|, n max|D_v q|)``,
+    ``d2 = (m (m-1) max|D_uu q|, m n max|D_uv q|, n (n-1) max|D_vv q|)``
+    and of the net diameters bound all of its nets in O(1) per frame.
+    """
+
+    box: np.ndarray  # (2, 3): smallest and largest coordinates of the Euclidean control points
+    weight_min: float
+    rational: bool
+    d1: tuple[float, float]
+    d2: tuple[float, float, float]
+    diameter: float  # largest diagonal of one net's control-point box
+    patches: bool
+
+    @classmethod
+    def of(cls, groups: list[np.ndarray], patches: bool) -> "NetExtent | None":
+        """The extent of homogeneous nets grouped by shape (``(k, m + 1, n + 1, 4)`` each); ``None`` without
+        nets or with a weight <= 0 (no quotient-rule bound there)."""
+        if not groups or min(float(nets[..., 3].min()) for nets in groups) <= 0.0:
+            return None
+        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+        d1, d2, diameter, rational = np.zeros(2), np.zeros(3), 0.0, False
+        for nets in groups:
+            m, n = nets.shape[1] - 1, nets.shape[2] - 1
+            euclidean = nets[..., :3] / nets[..., 3:]
+            flat = euclidean.reshape(len(nets), -1, 3)
+            net_lo, net_hi = flat.min(axis=1), flat.max(axis=1)
+            lo, hi = np.minimum(lo, net_lo.min(axis=0)), np.maximum(hi, net_hi.max(axis=0))
+            diameter = max(diameter, float(np.linalg.norm(net_hi - net_lo, axis=1).max()))
+            rational = rational or bool(np.any(nets[..., 3] != 1.0))
+            d1 = np.maximum(d1, [m * _max_difference_norm(nets, (1, 0)), n * _max_difference_norm(nets, (0, 1))])
+            d2 = np.maximum(d2, [m * (m - 1) * _max_difference_norm(nets, (2, 0)),
+                                 m * n * _max_difference_norm(nets, (1, 1)),
+                                 n * (n - 1) * _max_difference_norm(nets, (0, 2))])
+        weight_min = min(float(nets[..., 3].min()) for nets in groups)
+        return cls(np.stack([lo, hi]), weight_min, rational, tuple(d1), tuple(d2), diameter, patches)
+
+    def count_bound(self, mvp: np.ndarray, viewport, tolerance_px: float) -> float | None:
+        """An upper bound of every finite :func:`screen_counts` value of the nets, or ``None`` when part of
+        the control-point box is behind the eye (then only the per-net bound can tell)."""
+        corners = np.array(list(itertools.product(*self.box.T)))
+        clip = np.concatenate([corners, np.ones((8, 1))], axis=1) @ mvp.T
+        w = clip[:, 3]
+        if not np.all(w > 1e-6 * np.maximum(1.0, np.linalg.norm(clip[:, :3], axis=1))):
+            return None
+        viewport = np.asarray(viewport, dtype=np.float64)
+        pixels = (clip[:, :2] / w[:, None] * 0.5 + 0.5) * viewport
+        (x0, y0), (x1, y1) = pixels.min(axis=0), pixels.max(axis=0)
+        centres = np.array([[x0, y0], [x0, y1], [x1, y0], [x1, y1]])
+        rows = 0.5 * viewport[:, None] * (mvp[:2] + mvp[3])  # [H | h]: N(P) = W pix, affine in P
+        g = mvp[3]
+        matrices = rows[None] - centres[:, :, None] * g[None, None, :]  # L_c at the box corners
+        columns = 4 if self.rational else 3  # polynomial nets: D q has no weight component
+        norm_l = float(np.linalg.norm(matrices[..., :columns], ord=2, axis=(1, 2)).max())
+        norm_h = float(np.linalg.norm(matrices[..., :3], ord=2, axis=(1, 2)).max())
+        norm_g = float(np.linalg.norm(g[:columns]))
+        w_box = float(w.min())
+        w_min = w_box * self.weight_min
+        radius = norm_h / w_box * self.diameter / math.sqrt(2.0)
+        (a_u, a_v), (w_u, w_v) = (norm_l * d for d in self.d1), (norm_g * d for d in self.d1)
+        (a_uu, a_uv, a_vv), (w_uu, w_uv, w_vv) = (norm_l * d for d in self.d2), (norm_g * d for d in self.d2)
+        g_u = (a_u + w_u * radius) / w_min
+        g_v = (a_v + w_v * radius) / w_min
+        m_uu = (a_uu + 2.0 * w_u * g_u + w_uu * radius) / w_min
+        m_uv = (a_uv + w_u * g_v + w_v * g_u + w_uv * radius) / w_min
+        m_vv = (a_vv + 2.0 * w_v * g_v + w_vv * radius) / w_min
+        if self.patches:
+            bound = max((m_uu + m_uv) / 4.0, (m_vv + m_uv) / 4.0, m_uu / 8.0, m_vv / 8.0)
+        else:
+            bound = m_uu / 8.0
+        return math.sqrt(bound / tolerance_px)
+
 def curve_bend_bounds(segments) -> np.ndarray:
     """``M`` per Bezier segment (see the module docstring), object units per parameter^2."""
     bounds = np.zeros(len(segments))
@@ -125,6 +232,7 @@ class GpuPrimitives:
         self.is_patches = False
         self.groups: list[np.ndarray] = []
         self.group_rows: list[np.ndarray] = []
+        self.extent: NetExtent | None = None
 
     def curve_defines(self) -> dict[str, int]:
         """Defines that size a curve program for this object's pieces (``CURVEPATCH_MAX_POINTS`` = degree + 1
@@ -198,6 +306,7 @@ class GpuPrimitives:
             index = table[rows, 0][:, None] + np.arange(size)[None, :]
             self.groups.append(points[index].reshape(len(rows), int(shape[0]), int(shape[1]), 4))
             self.group_rows.append(rows)
+        self.extent = NetExtent.of(self.groups, self.is_patches)
 
     def primitive_screen_counts(self, mvp: np.ndarray, viewport, tolerance_px: float) -> np.ndarray:
         """:func:`screen_counts` of every primitive, in table order (NaN where the GPU uses its cap)."""
@@ -205,6 +314,16 @@ class GpuPrimitives:
         for nets, rows in zip(self.groups, self.group_rows):
             counts[rows] = screen_counts(nets, mvp, viewport, tolerance_px, self.is_patches)
         return counts
+
+    def screen_subdivisions(self, mvp: np.ndarray, viewport, tolerance_px: float, cap: int) -> int:
+        """``S = ceil(N_max / cap)``, the sub-domains per direction that keep the densest primitive's level
+        within ``cap``: 1 at once where the object's :class:`NetExtent` bound is within the cap, else from
+        :meth:`screen_segments`."""
+        if self.extent is not None:
+            bound = self.extent.count_bound(mvp, viewport, tolerance_px)
+            if bound is not None and bound <= cap:
+                return 1
+        return math.ceil(self.screen_segments(mvp, viewport, tolerance_px) / cap)
 
     def screen_segments(self, mvp: np.ndarray, viewport, tolerance_px: float) -> int:
         """The largest per-direction segment count the GPU's control stage will ask for

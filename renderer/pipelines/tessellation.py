@@ -26,8 +26,6 @@ stages' fixed-level mode: every curve piece and patch edge gets
 
 from __future__ import annotations
 
-import math
-
 import moderngl
 
 from ..tessellation_levels import uniform_density
@@ -45,11 +43,13 @@ class TessellationPipeline(Pipeline):
         return {"u_level_mode": LEVELS_FIXED, "u_level": float(level), "u_max_level": float(self.cap),
                 "u_subdivisions": subdivisions}
 
-    def screen_levels(self, densest: int) -> dict:
-        """Control-stage uniforms for levels from the pixel tolerance, split so that the ``densest``
-        primitive's count stays within the cap."""
-        return {"u_level_mode": LEVELS_SCREEN, "u_max_level": float(self.cap),
-                "u_subdivisions": math.ceil(densest / self.cap)}
+    def screen_levels(self, primitives: GpuPrimitives, frame: FrameState, obj, tolerance_px: float) -> dict:
+        """Control-stage uniforms for levels from the pixel tolerance, split so that the densest of
+        ``primitives`` stays within the cap (:meth:`GpuPrimitives.screen_subdivisions`)."""
+        subdivisions = primitives.screen_subdivisions(frame.model_view_projection(obj), frame.viewport,
+                                                      tolerance_px, self.cap)
+        return {"u_level_mode": LEVELS_SCREEN, "u_max_level": float(self.cap), "u_subdivisions": subdivisions,
+                "u_tolerance_px": tolerance_px}
 
     def curve_program(self, sizes: dict[str, int]):
         """The Bezier-segment program sized by ``sizes`` (:meth:`GpuPrimitives.curve_defines`)."""
@@ -118,9 +118,7 @@ class TessCurves(CurveDrawable):
             count = parametric_segments(self.parametric, frame.object_tolerance(self.obj, self.world_points))
             levels = pipeline.fixed_levels(*uniform_density(count, pipeline.cap))
         else:
-            tolerance_px = frame.tolerance_px_for(self.obj)
-            levels = {**pipeline.screen_levels(self.primitives.screen_segments(
-                frame.model_view_projection(self.obj), frame.viewport, tolerance_px)), "u_tolerance_px": tolerance_px}
+            levels = pipeline.screen_levels(self.primitives, frame, self.obj, frame.tolerance_px_for(self.obj))
         set_uniforms(self.program, {**uniforms, **levels, "u_segment_count": self.primitives.count})
         if self.parametric is None:
             self.primitives.bind()
@@ -157,8 +155,7 @@ class TessSurface(SurfaceDrawable):
         if frame.uniform_level is not None:
             levels = pipeline.fixed_levels(*pipeline.uniform_split(frame.uniform_level))
         else:
-            levels = pipeline.screen_levels(self.primitives.screen_segments(
-                frame.model_view_projection(self.obj), frame.viewport, frame.tolerance_px_for(self.obj)))
+            levels = pipeline.screen_levels(self.primitives, frame, self.obj, frame.tolerance_px_for(self.obj))
         set_uniforms(self.program, {**uniforms, **levels})
         self.primitives.bind()
         subdivisions = levels["u_subdivisions"]
