@@ -124,9 +124,9 @@ def mat4(m: np.ndarray) -> bytes:
 def set_uniforms(program: moderngl.Program, values: dict) -> None:
     """Set the uniforms ``program`` uses; names the linker optimized away are skipped."""
     for name, value in values.items():
-        if name not in program:
+        uniform = program.get(name, None)  # a dict lookup (``name in program`` scans every member)
+        if uniform is None:
             continue
-        uniform = program[name]
         if isinstance(value, (bytes, bytearray)):
             uniform.write(value)
         else:

@@ -107,6 +107,15 @@ def _max_difference_norm(nets: np.ndarray, orders: tuple[int, int]) -> float:
     return float(np.sqrt(np.einsum("...c,...c->...", differences, differences)).max())
 
 
+
+def _largest_spectral_norm(matrices: np.ndarray) -> float:
+    """``max ||M||_2`` over stacked ``(k, 2, c)`` matrices, in closed form: the square root of the larger
+    eigenvalue of the 2 x 2 ``M M^T = [[a, b], [b, d]]``, ``(a + d) / 2 + sqrt(((a - d) / 2)^2 + b^2)``."""
+    a = np.einsum("kc,kc->k", matrices[:, 0], matrices[:, 0])
+    d = np.einsum("kc,kc->k", matrices[:, 1], matrices[:, 1])
+    b = np.einsum("kc,kc->k", matrices[:, 0], matrices[:, 1])
+    return float(np.sqrt(0.5 * (a + d) + np.hypot(0.5 * (a - d), b)).max())
+
 @dataclass(frozen=True)
 class NetExtent:
     """Maxima over all of an object's nets that bound every net's screen-space count at once.
@@ -176,8 +185,8 @@ class NetExtent:
         g = mvp[3]
         matrices = rows[None] - centres[:, :, None] * g[None, None, :]  # L_c at the box corners
         columns = 4 if self.rational else 3  # polynomial nets: D q has no weight component
-        norm_l = float(np.linalg.norm(matrices[..., :columns], ord=2, axis=(1, 2)).max())
-        norm_h = float(np.linalg.norm(matrices[..., :3], ord=2, axis=(1, 2)).max())
+        norm_l = _largest_spectral_norm(matrices[..., :columns])
+        norm_h = _largest_spectral_norm(matrices[..., :3])
         norm_g = float(np.linalg.norm(g[:columns]))
         w_box = float(w.min())
         w_min = w_box * self.weight_min
