@@ -239,6 +239,33 @@ COUNTED_SCENE = {
 }
 
 
+
+def test_counts_read_later_are_the_counts_of_that_frame(ctx):
+    """``draw(wait_for_counts=False)`` leaves the query counts for :meth:`counted_stats` (the viewer reads
+    them for its title only); a frame whose counts nobody read does not disturb the next frame's."""
+    from renderer.offscreen import RenderTarget
+    from renderer.pipelines.base import SceneRenderer
+
+    scene = _scene(*COUNTED_SCENE["objects"], background="white")
+    target = RenderTarget(ctx, (200, 150), 1)
+    renderer = SceneRenderer(ctx, scene, "tessellation")
+    try:
+        camera = scene.camera.resolve(np.concatenate([o.sample_points() for o in scene.objects]), 200 / 150, False)
+        waited = dataclasses.replace(renderer.draw(camera, target.fbo, (200, 150)))
+        assert waited.segments > 0 and waited.triangles > 0
+        pending = renderer.draw(camera, target.fbo, (200, 150), wait_for_counts=False)
+        assert (pending.segments, pending.triangles) == (0, 0)
+        assert renderer.counted_stats() == waited
+        # An unread frame at another density, then a frame at the first one: its own counts.
+        renderer.draw(camera, target.fbo, (200, 150), tolerance_px=8.0, wait_for_counts=False)
+        renderer.draw(camera, target.fbo, (200, 150), wait_for_counts=False)
+        assert renderer.counted_stats() == waited
+        coarse = renderer.draw(camera, target.fbo, (200, 150), tolerance_px=8.0)
+        assert coarse.segments < waited.segments
+    finally:
+        renderer.release()
+        target.release()
+
 def test_draw_stats_count_what_the_gpu_generated(ctx):
     """The tessellation pipeline's segments and triangles (a primitives query) equal the levels of the
     GPU core's CPU mirror; the compute and cpu pipelines' equal the buffers they planned."""

@@ -739,6 +739,7 @@ class SceneRenderer:
         self._composite_vao = ctx.vertex_array(self.programs.composite, [])
         self._counter = PrimitiveCounter(ctx)
         self.stats = DrawStats()
+        self._counts_pending = False
 
     # -- resources ---------------------------------------------------------------------------------
     def sync(self) -> None:
@@ -798,13 +799,20 @@ class SceneRenderer:
     # -- drawing -----------------------------------------------------------------------------------
     def draw(self, camera: Camera, framebuffer: moderngl.Framebuffer, size: tuple[int, int],
              image_size: tuple[int, int] | None = None, tile_offset: tuple[int, int] = (0, 0),
-             tolerance_px: float | None = None) -> DrawStats:
+             tolerance_px: float | None = None, wait_for_counts: bool = True) -> DrawStats:
         """Draw one frame of the scene into ``framebuffer`` (``size`` pixels).
 
         ``image_size``/``tile_offset`` place this target inside a larger
         image (tiled rendering); by default the target is the whole image.
         The tessellation follows ``scene.settings`` (adaptive to
         ``tolerance_px``, which ``tolerance_px`` here overrides, or uniform).
+
+        The segment and triangle counts come from queries that are ready
+        only once the GPU has drawn the frame. With ``wait_for_counts``
+        (the default) this waits for them; without, the returned stats hold
+        zeros there until :meth:`counted_stats` reads them, so a caller that
+        looks at the counts now and then (the viewer's title) does not stall
+        the CPU on the GPU every frame.
         """
         self.sync()
         scene = self.scene
@@ -814,6 +822,7 @@ class SceneRenderer:
         common = frame.common_uniforms()
         ctx = self.ctx
         self.stats = DrawStats()
+        self._counts_pending = False  # an unread frame's queries are simply reused
         self._counter.start_frame()
         framebuffer.use()
         ctx.viewport = (0, 0, *size)
@@ -873,7 +882,15 @@ class SceneRenderer:
                             "u_fill": tuple(style.color), "u_outline": tuple(style.outline)})
         self._draw_captions(framebuffer, frame, [item for item in visible if item.caption_points is not None])
         ctx.disable(moderngl.BLEND)
-        self.stats.segments, self.stats.triangles = self._counter.totals()
+        self._counts_pending = True
+        return self.counted_stats() if wait_for_counts else self.stats
+
+    def counted_stats(self) -> DrawStats:
+        """The last frame's :class:`DrawStats` with its segment and triangle counts (waits for the GPU to
+        finish that frame, the first time it is asked)."""
+        if self._counts_pending:
+            self.stats.segments, self.stats.triangles = self._counter.totals()
+            self._counts_pending = False
         return self.stats
 
     def _draw_overlay_lines(self, framebuffer, frame: FrameState, common: dict, item: _Item, above: bool) -> None:

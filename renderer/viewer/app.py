@@ -160,7 +160,7 @@ class Viewer:
         self.dirty = True
         self.frames = 0
         self.frame_seconds = 0.0
-        self.stats = None
+        self._drawn = False
         self._frame_seconds: deque = deque(maxlen=FPS_WINDOW)
         self._last_step: float | None = None
         self._last_reload_check = self.clock()
@@ -274,6 +274,7 @@ class Viewer:
         renderer = SceneRenderer(self.ctx, scene, self.pipeline)
         self.renderer.release()
         self.renderer = renderer
+        self._drawn = False
         self.scene = scene
         self.editor = Editor(scene)
         self._mode = None
@@ -315,6 +316,7 @@ class Viewer:
         renderer = SceneRenderer(self.ctx, self.scene, name)
         self.renderer.release()
         self.renderer = renderer
+        self._drawn = False
         self.pipeline = name
         self.dirty = True
 
@@ -593,7 +595,8 @@ class Viewer:
             tolerance = self._motion_tolerance()
         else:
             target = self._target_for(size, self._samples())
-        self.stats = self.renderer.draw(self.camera(), target.fbo, size, tolerance_px=tolerance)
+        self.renderer.draw(self.camera(), target.fbo, size, tolerance_px=tolerance, wait_for_counts=False)
+        self._drawn = True
         self._last_frame_motion = motion
         if not motion:
             self._refine_at = None
@@ -616,6 +619,13 @@ class Viewer:
         if not self._frame_seconds:
             return 0.0
         return len(self._frame_seconds) / sum(self._frame_seconds)
+
+    @property
+    def stats(self):
+        """What the last frame drew (:class:`~renderer.pipelines.base.DrawStats`), ``None`` before the first.
+        Frames do not wait for their GPU counts; asking for them here does (the title asks every
+        :data:`TITLE_INTERVAL` seconds)."""
+        return self.renderer.counted_stats() if self._drawn else None
 
     def title(self) -> str:
         counts = self.stats.summary() if self.stats is not None else "nothing drawn yet"
