@@ -225,6 +225,37 @@ def test_sized_curve_programs_draw_what_the_largest_program_draws(ctx, pipeline,
     largest = render(EQUIVALENCE_SCENES["hair"](), 160, 120, samples=1, pipeline=pipeline, ctx=ctx)
     np.testing.assert_array_equal(sized, largest)
 
+
+def test_planned_density_is_never_coarser_than_wanted_and_survives_small_moves():
+    from renderer.pipelines.base import APPROACH_MARGIN, Density
+
+    built = Density(1.0)
+    assert not built.covers(Density(0.99))  # zooming in: rebuild, a coarser mesh is never reused
+    assert built.covers(Density(1.0)) and built.covers(Density(1.9))  # zooming out a little: reuse
+    assert not built.covers(Density(2.1))  # far out: rebuild at the coarser tolerance
+    assert Density(2.1).for_rebuild(built) == Density(2.1)
+    closer = Density(0.9).for_rebuild(built)  # a rebuild for a closer view plans ahead
+    assert closer.tolerance == pytest.approx(0.9 * APPROACH_MARGIN) and closer.margin == APPROACH_MARGIN
+    assert closer.covers(Density(0.9 * APPROACH_MARGIN)) and not closer.covers(Density(0.9 * APPROACH_MARGIN * 0.99))
+    assert Density(0.5, 8).for_rebuild(built) == Density(0.5, 8)  # uniform levels: exactly the level
+
+
+@pytest.mark.parametrize("pipeline", ("compute", "cpu"))
+def test_zooming_in_rebuilds_the_planned_mesh_and_orbiting_close_by_does_not(ctx, pipeline):
+    scene = Scene.load(GOLDEN_DIR / "teapot.json")
+    with OffscreenRenderer(scene, 160, 120, samples=1, pipeline=pipeline, ctx=ctx) as offscreen:
+        camera = offscreen.camera()
+        offscreen.render(camera)
+        surface = offscreen.renderer._items[0].surface
+        first = surface.built
+        closer = dataclasses.replace(camera, eye=camera.target + (camera.eye - camera.target) * 0.9)
+        offscreen.render(closer)
+        assert surface.built is not first and surface.built.tolerance < 0.9 * first.tolerance
+        planned = surface.built
+        for fraction in (0.97, 0.94, 0.9):  # still closer, within the approach margin: no rebuild
+            offscreen.render(dataclasses.replace(closer, eye=closer.target + (closer.eye - closer.target) * fraction))
+            assert surface.built is planned
+
 # -- what was drawn ------------------------------------------------------------------------------------------
 
 COUNTED_SCENE = {

@@ -58,8 +58,13 @@ THIN_STROKE_PX = 2.0
 #: families (hair: thousands of thin strokes) keep ``tolerance_px``.
 CURVE_TOLERANCE_FACTOR = 0.25
 #: The compute and cpu pipelines keep an adaptive tessellation while the wanted tolerance stays within
-#: ``[RETESSELLATE * built, built]`` (zooming out a little reuses it, zooming in rebuilds it).
+#: ``[built, built / RETESSELLATE]`` (zooming out a little reuses it, zooming in rebuilds it).
 RETESSELLATE = 0.5
+#: A rebuild because the view came closer (a finer tolerance is wanted) plans for this fraction of the
+#: wanted tolerance, so that a camera still approaching, or an orbit whose nearest point wobbles in
+#: depth, does not rebuild every frame: it may come 1 / APPROACH_MARGIN closer first. Counts grow by
+#: ``1 / sqrt(APPROACH_MARGIN)`` (12%) in such a rebuild only.
+APPROACH_MARGIN = 0.8
 SURFACE_MODES = {"phong": 0, "zebra": 1, "curvature": 2, "normals": 3}
 
 
@@ -475,13 +480,27 @@ class Density:
 
     tolerance: float
     level: int | None = None
+    #: The fraction of the frame's pixel tolerance that screen-space counts are planned for
+    #: (:data:`APPROACH_MARGIN` after a rebuild for a closer view, else 1); ``tolerance`` includes it.
+    margin: float = 1.0
 
     def covers(self, wanted: "Density") -> bool:
         """Whether a tessellation built for ``self`` serves ``wanted``: the same uniform level, or adaptive
-        with the wanted tolerance in ``[RETESSELLATE * built, built]``."""
+        with the wanted tolerance in ``[built, built / RETESSELLATE]`` (never coarser than wanted)."""
         if self.level is not None or wanted.level is not None:
             return self.level == wanted.level
-        return RETESSELLATE * self.tolerance <= wanted.tolerance <= self.tolerance
+        return self.tolerance <= wanted.tolerance <= self.tolerance / RETESSELLATE
+
+    def for_rebuild(self, built: "Density | None") -> "Density":
+        """What to build when ``self`` is wanted and ``built`` does not cover it: ``self``, or after a
+        view that came closer (adaptive, finer than ``built``), :data:`APPROACH_MARGIN` times finer."""
+        if built is None or self.level is not None or built.level is not None or self.tolerance >= built.tolerance:
+            return self
+        return Density(self.tolerance * APPROACH_MARGIN, None, APPROACH_MARGIN)
+
+    def tolerance_px(self, frame: "FrameState", obj) -> float:
+        """The pixel tolerance screen-space counts of ``obj`` are planned for in ``frame``."""
+        return frame.tolerance_px_for(obj) * self.margin
 
     def patch_counts(self, patch_set) -> np.ndarray:
         """Crack-free segment counts ``(P, 2)`` of a :class:`geometry.PatchSet` at this density."""
@@ -510,8 +529,9 @@ class PlannedDrawable:
     def refresh(self, frame: FrameState) -> None:
         wanted = self.pipeline.density(frame, self.obj, self.world_points)
         if self.built is None or not self.built.covers(wanted):
-            self.build(wanted, frame)
-            self.built = wanted
+            planned = wanted.for_rebuild(self.built)
+            self.build(planned, frame)
+            self.built = planned
 
     def build(self, density: Density, frame: FrameState) -> None:  # pragma: no cover - interface
         raise NotImplementedError

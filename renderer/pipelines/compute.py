@@ -121,7 +121,7 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
             # so both pipelines sample the same parameters; where it has none (behind the eye, weights
             # <= 0), the object-space bound at the object tolerance.
             counts = self.primitives.primitive_screen_counts(frame.model_view_projection(self.obj), frame.viewport,
-                                                             frame.tolerance_px_for(self.obj))
+                                                             density.tolerance_px(frame, self.obj))
             fallback = np.ceil(np.sqrt(np.maximum(self.primitives.bounds, 0.0) / (8.0 * density.tolerance)))
             counts = np.where(np.isfinite(counts), np.ceil(counts), fallback)
             counts = np.clip(counts, 1, MAX_SEGMENTS).astype(np.int64)

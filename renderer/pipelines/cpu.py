@@ -131,7 +131,7 @@ class CpuCurves(PlannedDrawable, CurveDrawable):
         if isinstance(strands, geometry.HairStrands):
             nets = strands.to_bezier_control_points()
             counts = np.full(nets.shape[0], density.level, dtype=np.int64) if density.level is not None else \
-                hair_screen_counts(nets, frame, self.obj.transform.matrix(), frame.tolerance_px_for(self.obj))
+                hair_screen_counts(nets, frame, self.obj.transform.matrix(), density.tolerance_px(frame, self.obj))
             records, indices = hair_records(nets, len(strands), counts)
         else:
             records, indices = curve_records(self.obj.curves(), density)
