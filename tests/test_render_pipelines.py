@@ -170,6 +170,23 @@ def test_egl_and_osmesa_give_the_same_image(ctx):
     assert result.ok, str(result)
 
 
+
+@pytest.mark.parametrize("pipeline", PIPELINES)
+def test_translucent_surfaces_blend_back_to_front_whatever_their_order_in_the_scene(ctx, pipeline):
+    """A translucent red square in front of a translucent blue one: where they overlap, red (blended last)
+    dominates, and listing them the other way round draws the same image."""
+    def square(z, color):
+        return {"type": "bezier_patch", "control_net": [[[-1 + z, -1, z], [-1 + z, 1, z]], [[1 + z, -1, z], [1 + z, 1, z]]],
+                "style": {"color": color, "opacity": 0.5}}
+
+    near, far = square(0.5, "#ff0000"), square(-0.5, "#0000ff")
+    camera = {"projection": "orthographic", "height": 4, "eye": [0, 0, 10], "target": [0, 0, 0]}
+    images = [render(_scene(*objects, camera=camera, background="white"), 80, 80, samples=1, pipeline=pipeline,
+                     ctx=ctx) for objects in ((near, far), (far, near))]
+    np.testing.assert_array_equal(images[0], images[1])
+    red, green, blue = images[0][40, 40, :3].astype(int)  # the overlap, x in [-0.5, 1.5] and [-1.5, 0.5]
+    assert red > blue + 40
+
 # -- in-place updates -------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("pipeline", PIPELINES)
@@ -296,6 +313,28 @@ def test_counts_read_later_are_the_counts_of_that_frame(ctx):
     finally:
         renderer.release()
         target.release()
+
+
+def test_a_released_renderer_hands_its_queries_to_the_next(ctx):
+    """moderngl cannot release a query: a viewer cycling pipelines must not create new ones each time."""
+    from renderer.offscreen import RenderTarget
+    from renderer.pipelines.base import SceneRenderer
+
+    scene = _scene(*COUNTED_SCENE["objects"], background="white")
+    target = RenderTarget(ctx, (64, 48), 1)
+    camera = scene.camera.resolve(np.concatenate([o.sample_points() for o in scene.objects]), 64 / 48, False)
+    pools = []
+    try:
+        for pipeline in (*PIPELINES, *PIPELINES):
+            renderer = SceneRenderer(ctx, scene, pipeline)
+            stats = renderer.draw(camera, target.fbo, (64, 48))
+            assert stats.segments > 0 and stats.triangles > 0
+            pools.append({id(query) for query in renderer._counter._pool})
+            renderer.release()
+    finally:
+        target.release()
+    assert len(pools[0]) == 2  # one query per counted draw: the curve and the patch
+    assert all(pool == pools[0] for pool in pools)  # the same two queries, reused six times
 
 def test_draw_stats_count_what_the_gpu_generated(ctx):
     """The tessellation pipeline's segments and triangles (a primitives query) equal the levels of the

@@ -26,6 +26,7 @@ CPU-rasterized masks go through the same layer and composite pass.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import moderngl
@@ -36,9 +37,9 @@ import shaders
 from ..camera import Camera
 from ..captions import place
 from ..context import gl_info
-from ..overlays import LineSet, Overlays, PointSet, curve_overlays, surface_overlays, to_3d
+from ..overlays import LineSet, Overlays, curve_overlays, surface_overlays, to_3d
 from ..scene_fields import plural
-from ..styles import LineStyle, PointStyle, srgb_to_linear
+from ..styles import LineStyle, srgb_to_linear
 from ..tessellation_levels import safe_level, uniform_density
 
 PREMULTIPLIED = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
@@ -643,6 +644,7 @@ class _Item:
     curvature_scale: float = 1.0
     extent: np.ndarray | None = None  # object-space points bounding the curves (layer scissor boxes)
     caption_points: np.ndarray | None = None  # world points placing a labelled object's caption
+    centre: np.ndarray | None = None  # world centre of a surface's sample points (back-to-front order)
 
     def release(self) -> None:
         for drawable in (self.curves, self.surface):
@@ -694,6 +696,10 @@ class DrawStats:
                 f"({plural(self.curve_pieces, 'curve piece')}, {plural(self.patches, 'patch', 'patches')})")
 
 
+#: Queries of released :class:`PrimitiveCounter` s, per context.
+_FREE_QUERIES: "weakref.WeakKeyDictionary[moderngl.Context, list]" = weakref.WeakKeyDictionary()
+
+
 class PrimitiveCounter:
     """``GL_PRIMITIVES_GENERATED`` queries around draws, read together once the frame is drawn.
 
@@ -701,7 +707,9 @@ class PrimitiveCounter:
     triangle per surface triangle from ``render/surface.geom``, and
     :data:`STROKE_TRIANGLES_PER_SEGMENT` per line segment from
     ``render/stroke.geom`` (segments wholly behind the eye emit nothing).
-    Queries are pooled and reused frame after frame (moderngl cannot release one).
+    Queries are pooled and reused frame after frame; moderngl cannot release
+    one, so :meth:`release` hands the pool to the next counter of the same
+    context (a viewer switching pipelines creates no new queries).
     """
 
     #: ``render/stroke.geom`` expands each line segment into a 4-vertex triangle strip: 2 triangles.
@@ -718,11 +726,17 @@ class PrimitiveCounter:
     def count(self, draw, strokes: bool) -> None:
         """Run ``draw()`` inside a query; ``strokes``: it draws curves (else surfaces)."""
         if len(self._used) == len(self._pool):
-            self._pool.append(self.ctx.query(primitives=True))
+            free = _FREE_QUERIES.get(self.ctx)
+            self._pool.append(free.pop() if free else self.ctx.query(primitives=True))
         query = self._pool[len(self._used)]
         self._used.append((query, strokes))
         with query:
             draw()
+
+    def release(self) -> None:
+        """Give the queries back to the context's free list (for the next counter to reuse)."""
+        _FREE_QUERIES.setdefault(self.ctx, []).extend(self._pool)
+        self._pool, self._used = [], []
 
     def totals(self) -> tuple[int, int]:
         """``(segments, triangles)`` of the draws counted since :meth:`start_frame` (waits for the GPU)."""
@@ -793,6 +807,7 @@ class SceneRenderer:
                 else None
         else:
             item.surface = self.pipeline.surface(obj) if old_surface is None else old_surface.updated(obj)
+            item.centre = item.surface.world_points.mean(axis=0)
             item.overlays = surface_overlays(obj)
             item.curvature_scale = curvature_reference(obj) if obj.style.shading == "curvature" else 1.0
         for above, group in ((False, item.overlays.below), (True, item.overlays.above)):
@@ -816,6 +831,7 @@ class SceneRenderer:
             self._layer = None
         self._empty_vao.release()
         self._composite_vao.release()
+        self._counter.release()
 
     # -- drawing -----------------------------------------------------------------------------------
     def draw(self, camera: Camera, framebuffer: moderngl.Framebuffer, size: tuple[int, int],
@@ -862,18 +878,21 @@ class SceneRenderer:
         visible = [item for item in self._items if item.obj.visible]
         self.stats.objects = len(visible)
         two_d = scene.is_2d
-        # Surfaces: opaque first (depth writes), then translucent ones over them.
+        # Surfaces: opaque first (depth writes), then translucent ones over them, farthest first (by the
+        # depth of each object's centre: blending is in order per object, not per triangle).
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<="
         surfaces = [item for item in visible if item.surface is not None]
-        for translucent in (False, True):
+        translucent_order = sorted((item for item in surfaces if item.obj.style.opacity < 1.0),
+                                   key=lambda item: -float((camera.eye - item.centre) @ camera.back))
+        for translucent, group in ((False, [item for item in surfaces if item.obj.style.opacity >= 1.0]),
+                                   (True, translucent_order)):
             ctx.depth_mask = not translucent
-            for item in surfaces:
-                if (item.obj.style.opacity < 1.0) == translucent:
-                    uniforms = {**common, "u_model": mat4(item.obj.transform.matrix()),
-                                **surface_uniforms(item.obj.style, item.curvature_scale)}
-                    self._counter.count(lambda: item.surface.draw(frame, uniforms), strokes=False)
-                    self.stats.patches += item.surface.patch_count
+            for item in group:
+                uniforms = {**common, "u_model": mat4(item.obj.transform.matrix()),
+                            **surface_uniforms(item.obj.style, item.curvature_scale)}
+                self._counter.count(lambda: item.surface.draw(frame, uniforms), strokes=False)
+                self.stats.patches += item.surface.patch_count
         ctx.depth_mask = True
         if not two_d:
             # 3D: each curve's "below" overlays (control polygon, comb) go down just before it, without
