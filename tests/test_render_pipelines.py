@@ -246,14 +246,17 @@ def test_sized_curve_programs_draw_what_the_largest_program_draws(ctx, pipeline,
 def test_planned_density_is_never_coarser_than_wanted_and_survives_small_moves():
     from renderer.pipelines.base import APPROACH_MARGIN, Density
 
-    built = Density(1.0)
+    built = Density(1.0, tolerance_px_wanted=0.5)
     assert not built.covers(Density(0.99))  # zooming in: rebuild, a coarser mesh is never reused
     assert built.covers(Density(1.0)) and built.covers(Density(1.9))  # zooming out a little: reuse
     assert not built.covers(Density(2.1))  # far out: rebuild at the coarser tolerance
-    assert Density(2.1).for_rebuild(built) == Density(2.1)
-    closer = Density(0.9).for_rebuild(built)  # a rebuild for a closer view plans ahead
+    assert Density(2.1, tolerance_px_wanted=0.5).for_rebuild(built) == Density(2.1, tolerance_px_wanted=0.5)
+    closer = Density(0.9, tolerance_px_wanted=0.5).for_rebuild(built)  # a rebuild for a closer view plans ahead
     assert closer.tolerance == pytest.approx(0.9 * APPROACH_MARGIN) and closer.margin == APPROACH_MARGIN
     assert closer.covers(Density(0.9 * APPROACH_MARGIN)) and not closer.covers(Density(0.9 * APPROACH_MARGIN * 0.99))
+    # A finer pixel tolerance (the still frame after the viewer's motion frames) is built exactly.
+    still = Density(0.25, tolerance_px_wanted=0.125)
+    assert still.for_rebuild(built) == still
     assert Density(0.5, 8).for_rebuild(built) == Density(0.5, 8)  # uniform levels: exactly the level
 
 

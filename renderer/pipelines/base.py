@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import moderngl
 import numpy as np
@@ -485,6 +485,8 @@ class Density:
     #: The fraction of the frame's pixel tolerance that screen-space counts are planned for
     #: (:data:`APPROACH_MARGIN` after a rebuild for a closer view, else 1); ``tolerance`` includes it.
     margin: float = 1.0
+    #: The frame's pixel tolerance for the object (the viewer's motion frames use a coarser one).
+    tolerance_px_wanted: float | None = None
 
     def covers(self, wanted: "Density") -> bool:
         """Whether a tessellation built for ``self`` serves ``wanted``: the same uniform level, or adaptive
@@ -495,10 +497,12 @@ class Density:
 
     def for_rebuild(self, built: "Density | None") -> "Density":
         """What to build when ``self`` is wanted and ``built`` does not cover it: ``self``, or after a
-        view that came closer (adaptive, finer than ``built``), :data:`APPROACH_MARGIN` times finer."""
-        if built is None or self.level is not None or built.level is not None or self.tolerance >= built.tolerance:
+        view that came closer (adaptive, finer than ``built`` at the same pixel tolerance: not the switch
+        from motion to still frames), :data:`APPROACH_MARGIN` times finer."""
+        if (built is None or self.level is not None or built.level is not None or self.tolerance >= built.tolerance
+                or self.tolerance_px_wanted != built.tolerance_px_wanted):
             return self
-        return Density(self.tolerance * APPROACH_MARGIN, None, APPROACH_MARGIN)
+        return replace(self, tolerance=self.tolerance * APPROACH_MARGIN, margin=APPROACH_MARGIN)
 
     def tolerance_px(self, frame: "FrameState", obj) -> float:
         """The pixel tolerance screen-space counts of ``obj`` are planned for in ``frame``."""
@@ -568,7 +572,8 @@ class Pipeline:
         """What ``obj`` is tessellated to in ``frame`` (see :class:`Density`)."""
         level = frame.uniform_level
         return Density(frame.object_tolerance(obj, world_points),
-                       None if level is None else self.uniform_segments(level))
+                       None if level is None else self.uniform_segments(level),
+                       tolerance_px_wanted=frame.tolerance_px_for(obj))
 
     def curves(self, obj) -> CurveDrawable:  # pragma: no cover - interface
         raise NotImplementedError
