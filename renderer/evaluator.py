@@ -109,6 +109,14 @@ def _patch_list(patches) -> list:
     return list(patches)
 
 
+def _record_uniforms(packed: PackedPrimitives, records: tuple[int, ...]) -> dict:
+    """``compute/patches.comp`` uniforms writing the consecutive ``records`` (0 S, 1 dS/du, 2 dS/dv,
+    3 normal) of every sample."""
+    if list(records) != list(range(records[0], records[0] + len(records))) or not 0 <= records[0] <= records[-1] <= 3:
+        raise ValueError(f"records: expected consecutive record numbers in 0..3, got {records!r}")
+    return {"u_normals": int(packed.dimension == 3), "u_first_record": records[0], "u_record_count": len(records)}
+
+
 def _is_parametric(curve) -> bool:
     return hasattr(curve, "glsl") and hasattr(curve, "glsl_expressions")
 
@@ -540,32 +548,36 @@ class GpuEvaluator:
             scale = np.stack([wu, wv], axis=1)[None]
             make_current(self.ctx)
             shader = compile_compute(self.ctx, "compute/patches.comp", self._defines(**patch_program_defines(packed.max_degree)))
-            raw = self._run_shared_kernel(shader, packed, layout.first_piece, local, 4,
-                                          {"u_normals": int(packed.dimension == 3)})
-            records = raw[:, :, select[0] : select[-1] + 1, : packed.dimension].astype(np.float64)
+            raw = self._run_shared_kernel(shader, packed, layout.first_piece, local, len(select),
+                                          _record_uniforms(packed, select))
+            records = raw[..., : packed.dimension].astype(np.float64)
         else:
             piece, local, scale = self._patch_samples(layout, u, v)
             local = local.astype(self.dtype).astype(np.float64)
             if method == "compute":
-                values = self.patch_sample_values(packed, piece.reshape(-1), local.reshape(-1, 2))
+                values = self.patch_sample_values(packed, piece.reshape(-1), local.reshape(-1, 2), select)
+                records = values.reshape(len(patches), u.size, len(select), -1)
             else:
                 values = self._patch_values_by_tessellation(packed, piece.reshape(-1), local.reshape(-1, 2))
-            records = values.reshape(len(patches), u.size, 4, -1)[:, :, select[0] : select[-1] + 1]
+                records = values.reshape(len(patches), u.size, 4, -1)[:, :, select[0] : select[-1] + 1]
         for slot, record in enumerate(select):
             if record in (1, 2):
                 # Chain rule through the piece mapping: d/du = (1 / width_u) d/ds.
                 records[..., slot, :] *= scale[..., record - 1 : record]
         return records, packed.dimension
 
-    def patch_sample_values(self, packed: PackedPrimitives, patch: np.ndarray, uv: np.ndarray) -> np.ndarray:
-        """``(k, 4, dimension)``: S, dS/du, dS/dv and the unit normal (zeros unless 3D) of packed patches."""
+    def patch_sample_values(self, packed: PackedPrimitives, patch: np.ndarray, uv: np.ndarray,
+                            records: tuple[int, ...] = (0, 1, 2, 3)) -> np.ndarray:
+        """``(k, len(records), dimension)``: of S, dS/du, dS/dv and the unit normal (zeros unless 3D) of
+        packed patches (records 0 to 3), the consecutive ``records`` asked for; the kernel writes only those."""
         patch = np.asarray(patch, dtype=np.int64).reshape(-1)
         uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
         if patch.size == 0:
-            return np.zeros((0, 4, packed.dimension))
+            return np.zeros((0, len(records), packed.dimension))
         make_current(self.ctx)
         shader = compile_compute(self.ctx, "compute/patches.comp", self._defines(**patch_program_defines(packed.max_degree)))
-        out = self._run_kernel(shader, packed, patch, uv.astype(self.dtype), 4, {"u_normals": int(packed.dimension == 3)})
+        out = self._run_kernel(shader, packed, patch, uv.astype(self.dtype), len(records),
+                               _record_uniforms(packed, records))
         return out[:, :, : packed.dimension].astype(np.float64)
 
     def evaluate_patches(self, patches, u, v, method: str = "compute") -> np.ndarray:

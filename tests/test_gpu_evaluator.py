@@ -230,6 +230,8 @@ def test_patch_above_the_programs_capacity_gives_nan(gl_context):
             buffer.bind_to_storage_buffer(binding)
         shader["u_sample_count"].value = 1
         shader["u_normals"].value = 1
+        shader["u_first_record"].value = 0
+        shader["u_record_count"].value = 4
         shader.run(1)
         gl_context.memory_barrier()
         assert np.isnan(np.frombuffer(buffers[2].read(), np.float32).reshape(4, 4)[:, :3]).all()

@@ -46,6 +46,21 @@ def test_shared_patch_dispatch_gives_the_per_sample_bits(evaluator):
         np.testing.assert_array_equal(got, per_sample[:, :, k])
 
 
+
+def test_the_patch_kernel_writes_only_the_records_asked_for(evaluator):
+    """Each consecutive run of records (S, dS/du, dS/dv, normal) is what the full four-record dispatch
+    gives for it; the output holds only those (a quarter of the writes for positions)."""
+    rng = np.random.default_rng(42)
+    packed, piece, local, _ = evaluator.patch_samples(_patches(rng, 9), rng.uniform(0, 1, 20), rng.uniform(0, 1, 20))
+    args = (packed, piece.reshape(-1), local.reshape(-1, 2))
+    full = evaluator.patch_sample_values(*args)
+    for records in ((0,), (1, 2), (3,), (2, 3), (0, 1, 2)):
+        got = evaluator.patch_sample_values(*args, records=records)
+        assert got.shape == (full.shape[0], len(records), 3)
+        np.testing.assert_array_equal(got, full[:, records[0]:records[-1] + 1])
+    with pytest.raises(ValueError, match="records: expected consecutive"):
+        evaluator.patch_sample_values(*args, records=(0, 2))
+
 def test_shared_curve_dispatch_gives_the_per_sample_bits(evaluator):
     rng = np.random.default_rng(41)
     curves = [BezierCurve(rng.uniform(-1, 1, (k % 6 + 2, 2))) for k in range(50)]
