@@ -23,6 +23,7 @@ file paths re-expressed relative to the new file's directory).
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -458,7 +459,11 @@ class Transform:
         return out
 
     def matrix(self) -> np.ndarray:
-        """The 4x4 model matrix (float64)."""
+        """The 4x4 model matrix (float64, read-only: computed once per transform, which is immutable)."""
+        return self._matrix
+
+    @functools.cached_property
+    def _matrix(self) -> np.ndarray:
         rx, ry, rz = (math.radians(a) for a in self.rotate_deg)
         cx, sx, cy, sy, cz, sz = math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry), math.cos(rz), math.sin(rz)
         rot_x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
@@ -467,6 +472,7 @@ class Transform:
         m = np.eye(4)
         m[:3, :3] = rot_z @ rot_y @ rot_x @ np.diag(self.scale)
         m[:3, 3] = self.translate
+        m.flags.writeable = False
         return m
 
     def apply(self, points: np.ndarray) -> np.ndarray:
