@@ -12,7 +12,7 @@ from .curve import Curve
 # -- curves: Bezier family, conics, Hermite, flattening (issue 2) --
 from .bernstein import bernstein_min_abs, bernstein_product, bernstein_roots, de_casteljau_split
 from .conics import circle, circular_arc
-from .flatten import polyline_deviation, second_derivative_bound, segments_for_tolerance
+from .flatten import chord_distance_bound, polyline_deviation, second_derivative_bound, segments_for_tolerance
 from .hermite import HermiteCurve, HermiteSpline, hermite_coefficients
 
 # -- parametric expression curves and quaternions (issue 2) --

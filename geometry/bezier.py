@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._validate import GeometryError, as_int, as_points, as_scalar, positive_scalar
+from ._validate import GeometryError, as_int, as_points, as_scalar
 from .bernstein import (
     MAX_BERNSTEIN_DEGREE,
     bernstein_product,
@@ -28,24 +28,6 @@ from .curve import Curve
 
 if TYPE_CHECKING:  # pragma: no cover
     from .hermite import HermiteCurve
-
-#: Deepest subdivision of :meth:`BezierCurve.flatten` (pieces of 2^-48 of the parameter range).
-MAX_FLATTEN_DEPTH = 48
-#: Most segments :meth:`BezierCurve.flatten` emits before it refuses the tolerance as too small.
-MAX_FLATTEN_SEGMENTS = 1 << 22
-#: Pieces tested per batch while flattening (bounds the work-space memory).
-_FLATTEN_BATCH = 4096
-
-
-def flatten_resolution(degree: int, magnitude: float) -> float:
-    """Round-off allowance of the flatness test for coordinates of size ``magnitude``.
-
-    Subdividing ``MAX_FLATTEN_DEPTH`` times and measuring a distance each
-    lose a few ulps per step, so a control polygon known to within
-    ``64 eps (n + 1 + depth) * magnitude`` is what float64 can promise.
-    """
-    return 64.0 * np.finfo(np.float64).eps * (degree + 1 + MAX_FLATTEN_DEPTH) * magnitude
-
 
 class BezierCurve(Rational, Curve):
     """Bezier curve of degree ``n = len(control_points) - 1`` on ``t`` in [0, 1].
@@ -293,116 +275,46 @@ class BezierCurve(Rational, Curve):
         polyline segment between the vertices whose parameters bracket ``t``
         (and every polyline point within ``tolerance`` of the curve), for
         polynomial and rational curves alike; see :meth:`flatten_parameters`
-        for the algorithm and the proof. The first and last vertices are
-        ``P(0)`` and ``P(1)``; a one-point curve gives two equal vertices.
+        for the algorithm and the proof. The vertices are ``P(t_k)``, the
+        first and last ``P(0)`` and ``P(1)``; a one-point curve gives two
+        equal vertices.
         """
-        return self._flatten(tolerance)[1]
+        from .flatten import _flatten_bezier
+
+        return _flatten_bezier(self, tolerance)[1]
 
     def flatten_parameters(self, tolerance: float) -> np.ndarray:
-        """Parameters ``(m,)`` of the :meth:`flatten` vertices, increasing from 0 to 1.
+        """Parameters ``(m,)`` of the :meth:`flatten` vertices, strictly increasing from 0 to 1.
 
-        Adaptive de Casteljau subdivision at ``1/2`` on homogeneous points. A
-        piece is accepted when all its weights are > 0 (after a global sign
-        flip making ``w(0) > 0``) and ``f * max_i dist(P_i, chord) <= tolerance - r``
-        (chord: the segment ``P_0 P_n``; ``r``: the round-off allowance
-        :func:`flatten_resolution`; ``f`` below). Proof: the piece's points
-        are convex combinations ``P(t) = sum_i lambda_i(t) P_i`` with
-        ``lambda_i = b_i w_i / sum_j b_j w_j >= 0``, distance to a segment is
-        convex and zero at ``P_0``, ``P_n``, so
-        ``dist(P(t), chord) <= (1 - lambda_0 - lambda_n) max_i dist(P_i, chord)``.
-        The inner share ``1 - lambda_0 - lambda_n`` is at most ``f = g / (1 + g)``
-        with ``g = (max_inner w_i / min(w_0, w_n)) (2^(n-1) - 1)``, because
-        ``sum_inner b_i / (b_0 + b_n)`` peaks at ``t = 1/2`` with value
-        ``2^(n-1) - 1``; polynomial curves get ``f = 1 - 2^(1-n)`` (1/2 for
-        quadratics, 3/4 for cubics). Pieces with non-positive weights are
-        split further; since ``w(t)`` has no root on [0, 1], the sub-pieces'
-        weights (its Bernstein coefficients there) become positive.
+        A piece ``[t0, t1]`` is accepted when
+        :func:`geometry.flatten.chord_distance_bound` of it (16 samples) is
+        ``<= tolerance - r`` (``r``: the round-off allowance
+        :func:`geometry.flatten.flatten_resolution`). That bound is a proof:
+        with ``L`` the polyline through the samples, ``|P(t) - L(t)|`` is at
+        most ``h^2 / 8`` times the piece's ``max |P''|`` (a hull bound of its
+        second differences), and ``L`` is no farther from the chord segment
+        than the samples are, distance to a segment being convex. Rational
+        pieces bound their homogeneous numerator and denominator the same
+        way, which also proves the denominator positive, so zero and negative
+        weights need no special case.
+
+        Split points follow the curve instead of halving: a failing piece is
+        cut into ``ceil(N)`` children at equal steps of a cumulative need
+        ``N`` (each sample cell of parameter width ``h`` whose midpoint is
+        ``e`` from the cell's chord needs ``sqrt(e / (0.95 tolerance))``
+        segments, since chord distance grows as the width squared). When a
+        child fails, the piece is placed again, up to twice, with each
+        child's need corrected to ``sqrt(bound / (0.95 tolerance))``; after
+        that its failing children are split on their own. Counts end up
+        within about 10% of the fewest segments with vertices on the curve
+        (docs/curves.md).
 
         Raises a GeometryError (never recurses forever) when ``tolerance`` is
         below float64 resolution for the curve's coordinates, or would need
-        more than ``MAX_FLATTEN_SEGMENTS`` segments or subdivision deeper than
-        ``MAX_FLATTEN_DEPTH``.
+        more than ``MAX_FLATTEN_SEGMENTS`` segments or splitting failing
+        children on their own more than ``MAX_FLATTEN_DEPTH`` times in a row
+        (both in :mod:`geometry.flatten`).
         """
-        return self._flatten(tolerance)[0]
+        from .flatten import _flatten_bezier
 
-    def _flatten(self, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
-        tolerance = positive_scalar(tolerance, "tolerance")
-        magnitude = float(np.max(np.abs(self._control)))
-        floor = 2.0 * flatten_resolution(self.degree, magnitude)
-        if tolerance < floor:
-            raise GeometryError(
-                f"tolerance: {tolerance!r} is below what float64 resolves for coordinates of magnitude "
-                f"{magnitude:.3g}; use tolerance >= {floor:.3g}"
-            )
-        work = np.array(self._coefficients)
-        if self.is_rational and work[0, -1] < 0:
-            work = -work  # same curve, positive denominator
-        stack = [(work[None], np.zeros(1, dtype=np.int64), 0)]
-        live = 1
-        starts, depths, ends = [], [], []
-        emitted = 0
-        while stack:
-            pieces, position, depth = stack.pop()
-            live -= pieces.shape[0]
-            flat, projected = self._flat_pieces(pieces, tolerance)
-            if flat.any():
-                starts.append(position[flat])
-                depths.append(np.full(int(flat.sum()), depth))
-                ends.append(projected[flat, -1])
-                emitted += int(flat.sum())
-            rest = ~flat
-            if not rest.any():
-                continue
-            if depth == MAX_FLATTEN_DEPTH:
-                raise GeometryError(
-                    f"tolerance: {tolerance!r} not reached after {MAX_FLATTEN_DEPTH} subdivisions near "
-                    f"t = {position[rest][0] * 2.0**-depth:.6g}; the curve's coordinates there are too large "
-                    "for float64 to resolve it: use a larger tolerance"
-                )
-            left, right = split_polygons(pieces[rest])
-            children = np.concatenate([left, right], axis=0)
-            child_position = np.concatenate([2 * position[rest], 2 * position[rest] + 1])
-            live += children.shape[0]
-            if emitted + live > MAX_FLATTEN_SEGMENTS:
-                raise GeometryError(
-                    f"tolerance: {tolerance!r} needs more than {MAX_FLATTEN_SEGMENTS} segments for this curve; "
-                    "use a larger tolerance"
-                )
-            for start in range(0, children.shape[0], _FLATTEN_BATCH):
-                stop = start + _FLATTEN_BATCH
-                stack.append((children[start:stop], child_position[start:stop], depth + 1))
-        position = np.concatenate(starts)
-        depth = np.concatenate(depths)
-        order = np.argsort(position * 2.0 ** (-depth.astype(np.float64)), kind="stable")
-        t_end = ((position + 1) * 2.0 ** (-depth.astype(np.float64)))[order]
-        first = work[0, :-1] / work[0, -1] if self.is_rational else work[0]
-        points = np.concatenate([first[None], np.concatenate(ends)[order]], axis=0)
-        return np.concatenate([[0.0], t_end]), points
-
-    def _flat_pieces(self, pieces: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
-        """Flatness test of ``pieces (k, n + 1, m)``: ``(accepted (k,), projected points (k, n + 1, d))``."""
-        n = self.degree
-        inner_peak = max(0.0, 2.0 ** min(n - 1, 60) - 1.0)  # max_t sum_inner b_i / (b_0 + b_n)
-        if self.is_rational:
-            w = pieces[..., -1]
-            positive = np.all(w > 0, axis=1)
-            projected = pieces[..., :-1] / np.where(w > 0, w, 1.0)[..., None]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                ratio = np.max(w[:, 1:-1], axis=1, initial=0.0) / np.minimum(w[:, 0], w[:, -1])
-            inner = np.where(positive, ratio * inner_peak, np.inf)
-        else:
-            positive = np.ones(pieces.shape[0], dtype=bool)
-            projected = pieces
-            inner = np.full(pieces.shape[0], inner_peak)
-        share = 1.0 / (1.0 + 1.0 / np.maximum(inner, np.finfo(np.float64).tiny))  # g / (1 + g), 1 at g = inf
-        start = projected[:, :1]
-        chord = projected[:, -1:] - start
-        inner = projected[:, 1:-1] - start
-        chord2 = np.einsum("kid,kid->ki", chord, chord)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            along = np.where(chord2 > 0, np.einsum("kid,kid->ki", inner, chord) / chord2, 0.0)
-        offset = inner - np.clip(along, 0.0, 1.0)[..., None] * chord
-        deviation = share * np.sqrt(np.max(np.einsum("kid,kid->ki", offset, offset), axis=1, initial=0.0))
-        magnitude = np.max(np.abs(projected), axis=(1, 2))
-        allowance = flatten_resolution(self.degree, magnitude)
-        return positive & (deviation <= tolerance - allowance), projected
+        return _flatten_bezier(self, tolerance)[0]

@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from ._validate import GeometryError, as_float_array, as_int, as_points, positive_scalar
-from .bernstein import bernstein_min_abs
+from .bernstein import bernstein_min_abs, de_casteljau_block
 from .bezier import BezierCurve
 from .curve import Curve
 
@@ -149,3 +149,345 @@ def polyline_deviation(curve: Curve, polyline, parameters=None, samples: int = 4
     t = np.union1d(np.linspace(lo, hi, samples), interior.reshape(-1))
     segment = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, knots.size - 2)
     return float(np.max(_segment_distances(curve.evaluate(t), vertices[segment], vertices[segment + 1])))
+
+
+# -- adaptive flattening --------------------------------------------------------------------
+#: Most times :meth:`BezierCurve.flatten` splits a failing piece's failing children on their own.
+MAX_FLATTEN_DEPTH = 48
+#: Most segments :meth:`BezierCurve.flatten` emits before it refuses the tolerance as too small.
+MAX_FLATTEN_SEGMENTS = 1 << 22
+#: Uniform samples per piece in :func:`chord_distance_bound`: the remainder term is
+#: ``h^2 / 8 = 1/2048`` of the piece's ``max |C''|``.
+_PIECE_SAMPLES = 16
+#: Samples of the whole curve before its first split: 64 cells of the split density.
+_CURVE_SAMPLES = 128
+#: Cells of every piece's split density (the whole curve's; a child's 8 cells are refined onto it).
+_DENSITY_CELLS = _CURVE_SAMPLES // 2
+#: Share of the tolerance the split points aim at (what the bound's remainder and the density model leave).
+_TARGET_SHARE = 0.95
+#: Times a piece re-places all its children with their measured needs before failing children split alone.
+_REPLACEMENTS = 2
+#: Second looks, each with 4x the samples, at pieces whose samples pass but whose bound fails.
+_SHARPER_LOOKS = 2
+#: Passes that try neighbouring accepted pieces as one.
+_MERGE_PASSES = 2
+#: Floats of blossom work space per block of pieces.
+_PIECE_BLOCK_FLOATS = 1 << 20
+
+
+def flatten_resolution(degree: int, magnitude: float) -> float:
+    """Round-off allowance of the flatness test for coordinates of size ``magnitude``.
+
+    A piece's control polygon (``n`` levels of blossoming), its samples
+    (``n`` de Casteljau levels) and their distances to the chord each lose
+    about an ulp of ``magnitude`` per step; ``64 eps (n + 1 + 48) * magnitude``
+    is a wide margin over that sum, and twice it is the smallest tolerance
+    :meth:`BezierCurve.flatten` accepts.
+    """
+    return 64.0 * np.finfo(np.float64).eps * (degree + 1 + 48) * magnitude
+
+
+def _piece_polygons(coefficients: np.ndarray, starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
+    """Control polygons ``(k, n + 1, m)`` of the curve on ``[starts_j, stops_j]``, each reparameterized to [0, 1].
+
+    Blossom values ``Q_i = B(t0 [n - i times], t1 [i times])`` from the
+    curve's own coefficients (as :meth:`BezierCurve.segment`), so their
+    accuracy does not depend on how often the range was split.
+    """
+    n = coefficients.shape[0] - 1
+    index = np.arange(n + 1)
+    out = np.empty((starts.size, n + 1, coefficients.shape[1]))
+    block = max(1, _PIECE_BLOCK_FLOATS // coefficients.size // (n + 1))
+    for first in range(0, starts.size, block):
+        t0, t1 = starts[first : first + block, None], stops[first : first + block, None]
+        work = np.broadcast_to(coefficients, (t0.shape[0], n + 1) + coefficients.shape).copy()
+        for level in range(1, n + 1):
+            s = np.where(level <= index, t1, t0)[:, :, None, None]
+            work = (1.0 - s) * work[:, :, :-1] + s * work[:, :, 1:]
+        out[first : first + block] = work[:, :, 0]
+    return out
+
+
+def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, stops: np.ndarray, samples: int):
+    """:func:`chord_distance_bound` of the pieces ``[starts_j, stops_j]`` of the curve with ``coefficients``.
+
+    Returns ``(bounds (k,), sample points (k, samples + 1, d), magnitude (k,),
+    sampled (k,))``: ``magnitude`` sizes the round-off allowance, ``sampled``
+    is the samples' largest distance (a lower estimate of the true maximum). A rational piece whose
+    denominator is not proven positive gets the bound ``inf``.
+    """
+    n = coefficients.shape[0] - 1
+    fractions = np.arange(samples + 1) / samples
+    t = starts[:, None] + (stops - starts)[:, None] * fractions
+    t[:, -1] = stops  # the chord ends exactly where the next piece starts
+    # Remainder: |f(t) - L(t)| <= h^2 / 8 * max |f''| for the polyline L through the samples, with
+    # h the widest sample step in the piece's own parameter and max |f''| <= n (n - 1) max_i |Delta^2 Q_i|.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.max(np.diff(t, axis=1), axis=1) / (stops - starts)
+    remainder = np.where(np.isfinite(step), step, 1.0) ** 2 / 8.0 * n * (n - 1)
+    values = np.empty(t.shape + (coefficients.shape[1],))
+    flat_t = t.reshape(-1)
+    flat_values = values.reshape(-1, coefficients.shape[1])
+    block = max(64, _PIECE_BLOCK_FLOATS // coefficients.size)
+    for first in range(0, flat_t.size, block):
+        flat_values[first : first + block] = de_casteljau_block(coefficients, flat_t[first : first + block])
+    polygons = _piece_polygons(coefficients, starts, stops) if n >= 2 else None
+    if not rational:
+        points = values
+        reach = 0.0
+        if polygons is not None:
+            reach = remainder * np.max(np.linalg.norm(np.diff(polygons, n=2, axis=1), axis=2), axis=1)
+        magnitude = np.max(np.abs(points), axis=(1, 2))
+        sampled = _sampled_distance(points)
+        return sampled + reach, points, magnitude, sampled
+    # Rational: A(t) = w(t) (C(t) - C(t0)) and w(t) are polynomials. With L_A, L_w their
+    # polylines through the samples, Y = C(t0) + L_A / L_w lies on the chord between two
+    # sample points, so dist(Y, S) <= the sampled maximum and |Y - C(t0)| <= R; and
+    # C - Y = ((A - L_A) - (Y - C(t0)) (w - L_w)) / w with w >= min_j w_j - E_w, hence
+    # dist(C(t), S) <= max_j dist(C(t_j), S) + (E_A + R E_w) / (min_j w_j - E_w).
+    weights = values[..., -1]
+    lowest = np.min(weights, axis=1)
+    points = values[..., :-1] / np.where(weights > 0, weights, 1.0)[..., None]
+    start = points[:, :1]
+    radius = np.max(np.linalg.norm(points - start, axis=2), axis=1)
+    reach_a = reach_w = np.zeros(starts.size)
+    if polygons is not None:
+        relative = polygons[..., :-1] - polygons[..., -1:] * start
+        reach_a = remainder * np.max(np.linalg.norm(np.diff(relative, n=2, axis=1), axis=2), axis=1)
+        reach_w = remainder * np.max(np.abs(np.diff(polygons[..., -1], n=2, axis=1)), axis=1)
+    margin = lowest - reach_w
+    sampled = _sampled_distance(points)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        bounds = np.where(margin > 0, sampled + (reach_a + radius * reach_w) / margin, np.inf)
+        magnitude = np.maximum(
+            np.max(np.abs(points), axis=(1, 2)),
+            np.max(np.abs(values[..., :-1]), axis=(1, 2)) / np.where(lowest > 0, lowest, np.inf),
+        )
+    return bounds, points, magnitude, sampled
+
+
+def _sampled_distance(points: np.ndarray) -> np.ndarray:
+    """``max_j dist(points_j, segment points_0 points_last)`` for ``points (k, s, d)`` -> ``(k,)``."""
+    return np.max(_segment_distances(points, points[:, :1], points[:, -1:]), axis=1)
+
+
+def chord_distance_bound(curve: BezierCurve, samples: int = _PIECE_SAMPLES) -> float:
+    """An upper bound of ``max_t dist(C(t), S)``, ``S`` the chord segment ``C(0) C(1)``, in exact arithmetic.
+
+    The flatness test of :meth:`BezierCurve.flatten`. With ``C(t_j)`` at
+    ``samples + 1`` uniform parameters (step ``h = 1 / samples``) and ``L``
+    the polyline through them, ``|C(t) - L(t)| <= h^2 / 8 * max |C''|``
+    (module notes), and distance to a segment is convex, so ``L`` is no
+    farther from ``S`` than its vertices:
+
+    ``max_t dist(C(t), S) <= max_j dist(C(t_j), S) + h^2 / 8 * n (n - 1) max_i |P_(i+2) - 2 P_(i+1) + P_i|``.
+
+    It measures the distance to the segment, ends included (a curve that
+    overshoots its end point counts), and exceeds the true maximum by at most
+    the remainder term. Rational curves use the homogeneous polynomials
+    ``A(t) = w(t) (C(t) - C(0))`` and ``w(t)``: with ``E_A``, ``E_w`` their
+    remainder terms, ``R = max_j |C(t_j) - C(0)|`` and ``w_min`` the smallest
+    sampled denominator (after a sign flip making ``w > 0``), the bound is
+    ``max_j dist(C(t_j), S) + (E_A + R E_w) / (w_min - E_w)``; it is ``inf``
+    where ``w_min <= E_w`` (the samples do not prove the denominator positive).
+    Zero and negative weights need no special case.
+    """
+    if not isinstance(curve, BezierCurve):
+        raise GeometryError(
+            f"curve: expected a BezierCurve, got {type(curve).__name__}; "
+            "for a piecewise curve use each piece of curve.to_bezier()"
+        )
+    samples = as_int(samples, "samples", minimum=1)
+    coefficients = _positive_coefficients(curve)
+    bounds = _chord_bounds(coefficients, curve.is_rational, np.zeros(1), np.ones(1), samples)[0]
+    return float(bounds[0])
+
+
+def _positive_coefficients(curve: BezierCurve) -> np.ndarray:
+    """The curve's coefficients, homogeneous ones with their signs flipped where ``w(0) < 0`` (same curve)."""
+    coefficients = np.array(curve._coefficients)
+    if curve.is_rational and coefficients[0, -1] < 0:
+        coefficients = -coefficients
+    return coefficients
+
+
+def _density(points: np.ndarray, tolerance: float) -> np.ndarray:
+    """Cumulative segment need ``(k, _DENSITY_CELLS + 1)`` of pieces sampled at ``points (k, 2 c + 1, d)``.
+
+    A cell of parameter width ``h`` whose curve bends with ``|C''_perp|``
+    has midpoint distance ``e ~ h^2 |C''_perp| / 8`` from its chord, and
+    chords of width ``H`` in that stretch meet ``tau`` (the aimed-at share
+    of the tolerance) for ``H <= h sqrt(tau / e)``: the cell needs
+    ``sqrt(e / tau)`` segments, and these needs add along the curve. Every
+    cell also gets 1% of the piece's mean need (1 each for a piece with
+    none), so the cumulative need strictly increases.
+    """
+    cells = (points.shape[1] - 1) // 2
+    middle = _segment_distances(points[:, 1::2], points[:, 0:-1:2], points[:, 2::2])
+    with np.errstate(invalid="ignore", over="ignore"):
+        need = np.sqrt(middle / (_TARGET_SHARE * tolerance))
+    need = np.where(np.isfinite(need), need, np.nanmax(np.where(np.isfinite(need), need, 0.0)) + 1.0)
+    total = np.sum(need, axis=1)
+    need += (0.01 * total + (total == 0))[:, None] / cells
+    cumulative = np.concatenate([np.zeros((need.shape[0], 1)), np.cumsum(need, axis=1)], axis=1)
+    if cells == _DENSITY_CELLS:
+        return cumulative
+    # The need is piecewise linear on the coarse cells; refine it onto the common grid.
+    nodes = np.arange(_DENSITY_CELLS + 1) * (cells / _DENSITY_CELLS)
+    left = np.minimum(nodes.astype(np.int64), cells - 1)
+    share = nodes - left
+    return cumulative[:, left] * (1.0 - share) + cumulative[:, left + 1] * share
+
+
+def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarray]:
+    """``(parameters (m,), vertices (m, d))`` of :meth:`BezierCurve.flatten` (algorithm there)."""
+    tolerance = positive_scalar(tolerance, "tolerance")
+    magnitude = float(np.max(np.abs(curve.control_points)))
+    floor = 2.0 * flatten_resolution(curve.degree, magnitude)
+    if tolerance < floor:
+        raise GeometryError(
+            f"tolerance: {tolerance!r} is below what float64 resolves for coordinates of magnitude "
+            f"{magnitude:.3g}; use tolerance >= {floor:.3g}"
+        )
+    coefficients = _positive_coefficients(curve)
+    rational, degree = curve.is_rational, curve.degree
+
+    def test(starts, stops, samples):
+        bounds, points, size, sampled = _chord_bounds(coefficients, rational, starts, stops, samples)
+        limit = tolerance - flatten_resolution(degree, size)
+        for _ in range(_SHARPER_LOOKS):
+            # Where the samples pass but the remainder term fails, 4x the samples cut that term 16x.
+            samples *= 4
+            closer = np.flatnonzero((bounds > limit) & (sampled <= limit))
+            if closer.size == 0:
+                break
+            sharper = _chord_bounds(coefficients, rational, starts[closer], stops[closer], samples)
+            bounds[closer] = np.minimum(bounds[closer], sharper[0])
+            limit[closer] = np.minimum(limit[closer], tolerance - flatten_resolution(degree, sharper[2]))
+        return bounds <= limit, bounds, points
+
+    accepted_starts, accepted_stops, accepted_ends, accepted_bounds = [], [], [], []
+    whole = np.zeros(1), np.ones(1)
+    flat, _, points = test(*whole, _CURVE_SAMPLES)
+    if flat[0]:
+        return np.array([0.0, 1.0]), points[0, [0, -1]]
+    if MAX_FLATTEN_DEPTH < 1:
+        _depth_error(tolerance, 0.0)
+    # Pieces to place children in: range, cumulative need on the density grid, depth, re-placements so far.
+    lo, hi = whole
+    need = _density(points, tolerance)
+    depth = np.ones(1, dtype=np.int64)
+    tries = np.zeros(1, dtype=np.int64)
+    grid = np.linspace(0.0, 1.0, _DENSITY_CELLS + 1)
+    while lo.size:
+        total = need[:, -1]
+        counts = np.clip(np.ceil(np.nan_to_num(total, nan=2.0)), 2, MAX_FLATTEN_SEGMENTS + 1).astype(np.int64)
+        emitted = sum(part.size for part in accepted_starts)
+        if emitted + int(counts.sum()) > MAX_FLATTEN_SEGMENTS:
+            raise GeometryError(
+                f"tolerance: {tolerance!r} needs more than {MAX_FLATTEN_SEGMENTS} segments for this curve; "
+                "use a larger tolerance"
+            )
+        # Children at equal steps of the cumulative need (the need's inverse, by interpolation;
+        # pieces are offset by 2 so that one np.interp serves them all).
+        owner = np.repeat(np.arange(lo.size), counts)
+        rank = np.arange(owner.size) - np.repeat(np.cumsum(counts) - counts, counts)
+        level = rank / counts[owner]
+        offset = 2.0 * np.arange(lo.size)[:, None]
+        fraction = np.interp(level + 2.0 * owner, (need / total[:, None] + offset).ravel(), (grid + offset).ravel())
+        fraction -= 2.0 * owner
+        child_lo = np.where(rank == 0, lo[owner], lo[owner] + (hi - lo)[owner] * fraction)
+        last = np.append(owner[1:] != owner[:-1], True)
+        child_hi = np.where(last, hi[owner], np.roll(child_lo, -1))
+        keep = child_hi > child_lo  # float64 may merge split points of a tiny piece
+        owner, level, child_lo, child_hi = owner[keep], level[keep], child_lo[keep], child_hi[keep]
+        flat, bounds, points = test(child_lo, child_hi, _PIECE_SAMPLES)
+        failures = np.bincount(owner[~flat], minlength=lo.size)
+        replace = (failures > 0) & (tries < _REPLACEMENTS)
+        split = (failures > 0) & ~replace
+        take = (failures[owner] == 0) | (split[owner] & flat)
+        accepted_starts.append(child_lo[take])
+        accepted_stops.append(child_hi[take])
+        accepted_ends.append(points[take, -1])
+        accepted_bounds.append(bounds[take])
+        next_pieces = []
+        if replace.any():
+            next_pieces.append(_replaced(lo, hi, need, depth, tries, replace, owner, level, bounds, tolerance))
+        alone = split[owner] & ~flat
+        if alone.any():
+            if np.any(depth[owner[alone]] >= MAX_FLATTEN_DEPTH):
+                _depth_error(tolerance, float(child_lo[alone][0]))
+            next_pieces.append(
+                (child_lo[alone], child_hi[alone], _density(points[alone], tolerance),
+                 depth[owner[alone]] + 1, np.zeros(int(alone.sum()), dtype=np.int64))
+            )
+        if not next_pieces:
+            break
+        lo, hi, need, depth, tries = (np.concatenate(parts) for parts in zip(*next_pieces))
+    order = np.argsort(np.concatenate(accepted_starts), kind="stable")
+    t = np.concatenate([[0.0], np.concatenate(accepted_stops)[order]])
+    first = coefficients[0, :-1] / coefficients[0, -1] if rational else coefficients[0]
+    vertices = np.concatenate([first[None], np.concatenate(accepted_ends)[order]], axis=0)
+    bounds = np.concatenate(accepted_bounds)[order]
+    for _ in range(_MERGE_PASSES):
+        # Neighbours whose needs add up to at most one segment are tried as one piece; of a run of
+        # consecutive successes every other pair merges, so no two merges share a piece.
+        need = np.sqrt(bounds / tolerance)
+        pair = np.flatnonzero(need[:-1] + need[1:] <= 1.0)
+        if pair.size == 0:
+            break
+        flat, pair_bounds, _ = test(t[pair], t[pair + 2], _PIECE_SAMPLES)
+        pair, pair_bounds = pair[flat], pair_bounds[flat]
+        if pair.size == 0:
+            break
+        run_start = np.append(True, np.diff(pair) != 1)
+        position = np.arange(pair.size) - np.maximum.accumulate(np.where(run_start, np.arange(pair.size), 0))
+        merged = position % 2 == 0
+        pair = pair[merged]
+        bounds[pair] = pair_bounds[merged]
+        bounds = np.delete(bounds, pair + 1)
+        t = np.delete(t, pair + 1)
+        vertices = np.delete(vertices, pair + 1, axis=0)
+    return t, vertices
+
+
+def _depth_error(tolerance: float, near: float):
+    raise GeometryError(
+        f"tolerance: {tolerance!r} not reached after {MAX_FLATTEN_DEPTH} subdivisions near t = {near:.6g}; "
+        "the curve's coordinates there are too large for float64 to resolve it: use a larger tolerance"
+    )
+
+
+def _replaced(lo, hi, need, depth, tries, replace, owner, level, bounds, tolerance):
+    """Pieces ``replace`` again, with the cumulative need corrected by what their children measured.
+
+    Child ``c`` was placed to need ``1 / count`` of its piece's total; its
+    bound ``b_c`` says it needs ``m_c = sqrt(b_c / tolerance)`` (a proven
+    bound, not an estimate, so without the placement's margin). The corrected
+    cumulative need maps each child's share of the old one linearly onto
+    ``m_c`` (the old need's shape within a child is kept), and the piece is
+    placed again with ``ceil(sum_c m_c)`` children.
+    """
+    pieces = np.flatnonzero(replace)
+    rank = np.full(lo.size, -1)
+    rank[pieces] = np.arange(pieces.size)
+    mine = replace[owner]
+    own, start_level = rank[owner[mine]], level[mine]
+    end_level = np.append(start_level[1:], 1.0)
+    end_level[np.append(own[1:] != own[:-1], True)] = 1.0
+    with np.errstate(invalid="ignore", over="ignore"):
+        measured = np.sqrt(bounds[mine] / (0.98 * tolerance))
+    predicted = (end_level - start_level) * need[pieces[own], -1]
+    measured = np.where(np.isfinite(measured), measured, 2.0 * predicted + 1.0)
+    children = np.bincount(own, minlength=pieces.size)
+    sums = np.bincount(own, weights=measured, minlength=pieces.size)
+    measured += (0.01 * sums / children + (sums == 0))[own]
+    sums = np.bincount(own, weights=measured, minlength=pieces.size)
+    before = np.cumsum(measured) - measured
+    first = np.cumsum(children) - children
+    nodes = np.concatenate([start_level + 2.0 * own, 1.0 + 2.0 * np.arange(pieces.size)])
+    values = np.concatenate([before - before[first][own], sums])
+    order = np.argsort(nodes, kind="stable")
+    old = need[pieces] / need[pieces, -1:] + 2.0 * np.arange(pieces.size)[:, None]
+    corrected = np.interp(old.ravel(), nodes[order], values[order]).reshape(old.shape)
+    return lo[pieces], hi[pieces], corrected, depth[pieces], tries[pieces] + 1

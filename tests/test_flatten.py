@@ -10,9 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
-import geometry.bezier as bezier_module
+import geometry.flatten as flatten_module
 from geometry import (
     BezierCurve,
+    chord_distance_bound,
     GeometryError,
     HermiteCurve,
     circle,
@@ -104,12 +105,22 @@ def test_one_point_curve_flattens_to_two_equal_vertices():
     np.testing.assert_array_equal(polyline, [[1.0, 2.0], [1.0, 2.0]])
 
 
+def smallest_uniform_count(curve, tolerance):
+    """The oracle: the fewest uniform segments that measure within the tolerance (scan n = 1, 2, ...)."""
+    n = 1
+    while True:
+        t = np.linspace(0.0, 1.0, n + 1)
+        if polyline_deviation(curve, curve.evaluate(t), t, samples=4097) <= tolerance:
+            return n
+        n += 1
+
+
 def test_flatten_is_adaptive():
-    """A nearly straight cubic with one sharp bend gets its vertices at the bend."""
-    curve = BezierCurve([[0, 0], [10, 0], [10, 0.2], [10, 10]])
+    """Six collinear control points, then a curl: the straight run gets few vertices, the curl most."""
+    curve = BezierCurve([[0, 0], [0.4, 0], [0.8, 0], [1.2, 0], [1.6, 0], [2, 0], [2, 0.5], [1.5, 0.5]])
     t = curve.flatten_parameters(1e-3)
-    straight, bent = np.sum(t < 0.2), np.sum((t > 0.4) & (t < 0.6))
-    assert bent > 2 * straight
+    assert np.sum(t >= 0.5) > 3 * np.sum(t < 0.5)
+    assert t.size - 1 < 0.6 * smallest_uniform_count(curve, 1e-3)
 
 
 def test_flatten_counts_shrink_with_the_tolerance():
@@ -142,14 +153,15 @@ def test_flatten_resolution_floor_scales_with_coordinates():
 
 
 def test_flatten_refuses_too_many_segments(monkeypatch):
-    monkeypatch.setattr(bezier_module, "MAX_FLATTEN_SEGMENTS", 64)
+    monkeypatch.setattr(flatten_module, "MAX_FLATTEN_SEGMENTS", 64)
     with pytest.raises(GeometryError, match="^tolerance: 1e-06 needs more than 64 segments"):
         CURVES["loop"].flatten(1e-6)
 
 
 def test_flatten_depth_cap_terminates(monkeypatch):
-    monkeypatch.setattr(bezier_module, "MAX_FLATTEN_DEPTH", 3)
-    with pytest.raises(GeometryError, match="^tolerance: 1e-06 not reached after 3 subdivisions"):
+    """With no splitting allowed a curved piece is refused, not looped on."""
+    monkeypatch.setattr(flatten_module, "MAX_FLATTEN_DEPTH", 0)
+    with pytest.raises(GeometryError, match="^tolerance: 1e-06 not reached after 0 subdivisions near t = 0"):
         CURVES["loop"].flatten(1e-6)
 
 
@@ -157,6 +169,93 @@ def test_curve_flatten_of_a_hermite_curve():
     curve = HermiteCurve([0.0, 0.0], [1.0, 0.0], [5.0, 5.0], [5.0, -5.0])
     polyline = curve.flatten(1e-4)
     assert polyline_deviation(curve, polyline, samples=4097) <= 1e-4
+
+
+@pytest.mark.parametrize("name", ["cusp", "loop", "inflection", "quintic 3d", "w1 = -0.5", "quarter circle",
+                                  "rational cubic mixed"])
+@pytest.mark.parametrize("tolerance", [1e-2, 1e-3])
+def test_flatten_needs_no_more_than_the_best_uniform_count(name, tolerance):
+    """Adaptive placement is at least as economical as the best uniform step found by search."""
+    curve = CURVES[name]
+    assert curve.flatten_parameters(tolerance).size - 1 <= smallest_uniform_count(curve, tolerance)
+
+
+# -- the flatness test: chord_distance_bound ---------------------------------------------------
+def sampled_chord_distance(curve, samples=20001):
+    """The oracle: the densely sampled max distance from the curve to its chord segment (a lower estimate)."""
+    chord = curve.evaluate(np.array([0.0, 1.0]))
+    return polyline_deviation(curve, chord, [0.0, 1.0], samples=samples)
+
+
+def random_curve(degree, dimension, seed, weights):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-1, 1, (degree + 1, dimension))
+    w = None
+    if weights == "positive":
+        w = rng.uniform(0.2, 4.0, degree + 1)
+    elif weights == "mixed":
+        w = rng.uniform(-0.4, 2.0, degree + 1)
+        w[[0, -1]] = 1.0
+    try:
+        return BezierCurve(points, w)
+    except GeometryError:  # a random mixed denominator with a root on [0, 1]
+        return BezierCurve(points)
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    degree=st.integers(0, 8),
+    dimension=st.integers(1, 3),
+    seed=st.integers(0, 2**31),
+    weights=st.sampled_from(["none", "positive", "mixed"]),
+    samples=st.sampled_from([1, 2, 16, 64]),
+)
+def test_chord_distance_bound_is_an_upper_bound(degree, dimension, seed, weights, samples):
+    curve = random_curve(degree, dimension, seed, weights)
+    assert chord_distance_bound(curve, samples) >= sampled_chord_distance(curve) - 1e-12
+
+
+@settings(max_examples=40, deadline=None)
+@given(degree=st.integers(2, 8), dimension=st.integers(1, 3), seed=st.integers(0, 2**31))
+def test_chord_distance_bound_exceeds_the_truth_by_at_most_its_remainder(degree, dimension, seed):
+    """Polynomial: bound - max distance <= h^2 / 8 * n (n - 1) max |second difference|, h = 1/16."""
+    curve = random_curve(degree, dimension, seed, "none")
+    second = np.diff(curve.control_points, n=2, axis=0)
+    remainder = degree * (degree - 1) * float(np.max(np.linalg.norm(second, axis=1))) / (8 * 16**2)
+    assert chord_distance_bound(curve) <= sampled_chord_distance(curve) + remainder + 1e-12
+
+
+@settings(max_examples=30, deadline=None)
+@given(degree=st.integers(1, 6), seed=st.integers(0, 2**31), weights=st.sampled_from(["positive", "mixed"]))
+def test_rational_chord_distance_bound_converges_to_the_truth(degree, seed, weights):
+    """The rational bound's excess shrinks as h^2: with 1024 samples it is within 1% (+ 1e-5) of the sampled maximum."""
+    curve = random_curve(degree, 2, seed, weights)
+    truth = sampled_chord_distance(curve)
+    assert truth - 1e-12 <= chord_distance_bound(curve, 1024) <= truth * 1.01 + 1e-5
+
+
+def test_chord_distance_bound_closed_forms():
+    # Collinear overshoot: x(t) = 6t - 5t^2 peaks at 1.8, 0.8 past the chord's end; remainder 2 * 5 / 2048.
+    overshoot = chord_distance_bound(BezierCurve([[0, 0], [3, 0], [1, 0]]))
+    assert 0.8 <= overshoot <= 0.8 + 10 / 2048 + 1e-12
+    # Parabola: apex 1 above the chord; remainder 2 * 4 / 2048.
+    assert 1.0 <= chord_distance_bound(BezierCurve(QUADRATIC)) <= 1.0 + 8 / 2048 + 1e-12
+    # Quarter circle: the sagitta 1 - cos(45 deg).
+    sagitta = 1.0 - math.sqrt(0.5)
+    assert sagitta <= chord_distance_bound(CURVES["quarter circle"]) <= 1.01 * sagitta
+    assert chord_distance_bound(CURVES["point"]) == 0.0
+    assert chord_distance_bound(BezierCurve([[0, 0], [1, 1]], [1.0, 3.0])) <= 1e-15
+    # The seed's w1 = 0 quadratic is its straight chord at uneven speed: every sample is on the chord, so
+    # only the remainder term is left, and it shrinks as h^2 (16x the samples: 256x smaller).
+    straight = CURVES["w1 = 0"]
+    assert chord_distance_bound(straight, 256) <= chord_distance_bound(straight) / 250
+
+
+def test_chord_distance_bound_bad_input():
+    with pytest.raises(GeometryError, match="^curve: expected a BezierCurve, got HermiteCurve"):
+        chord_distance_bound(HermiteCurve([0], [1], [0], [0]))
+    with pytest.raises(GeometryError, match="^samples: must be >= 1"):
+        chord_distance_bound(CURVES["cusp"], 0)
 
 
 # -- Wang's formula and the rational bound --------------------------------------------------
