@@ -1,4 +1,4 @@
-"""Segments needed to draw test curves within a tolerance: uniform sampling, adaptive subdivision, Wang's formula.
+"""Segments needed to draw test curves within a tolerance: uniform sampling, adaptive flattening, the greedy fewest, Wang's formula.
 
 Run: ``.venv/bin/python -m benchmarks.flattening_table`` (or ``python benchmarks/flattening_table.py``).
 Prints a markdown table. For each curve and tolerance:
@@ -7,6 +7,9 @@ Prints a markdown table. For each curve and tolerance:
   meets the tolerance, found by scanning ``n = 1, 2, ...`` (the error is not
   monotone in ``n``, so no bisection);
 * adaptive: ``curve.flatten(tolerance)``;
+* greedy (fewest): furthest-reach chords with vertices on the curve
+  (``benchmarks.curves.greedy_flatten_parameters``, the bench's reference for
+  the fewest segments), and adaptive / greedy, the goal being <= 1.2;
 * Wang: ``segments_for_tolerance(curve, tolerance)`` (for rational curves the
   quotient-rule bound documented in geometry/flatten.py, marked *).
 
@@ -21,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from benchmarks.curves import greedy_flatten_parameters
 from geometry import BezierCurve, circle, polyline_deviation, segments_for_tolerance
 
 SAMPLES = 20001
@@ -63,6 +67,8 @@ def measure() -> list[dict]:
             uniform_n, uniform_err = smallest_uniform(curve, tolerance)
             t = curve.flatten_parameters(tolerance)
             adaptive_err = polyline_deviation(curve, curve.evaluate(t), t, samples=SAMPLES)
+            greedy_t = greedy_flatten_parameters(curve, tolerance)
+            greedy_err = polyline_deviation(curve, curve.evaluate(greedy_t), greedy_t, samples=SAMPLES)
             wang_n = segments_for_tolerance(curve, tolerance)
             rows.append(
                 {
@@ -71,6 +77,7 @@ def measure() -> list[dict]:
                     "tolerance": tolerance,
                     "uniform": (uniform_n, uniform_err),
                     "adaptive": (t.size - 1, adaptive_err),
+                    "greedy": (greedy_t.size - 1, greedy_err),
                     "wang": (wang_n, uniform_error(curve, wang_n)),
                 }
             )
@@ -79,8 +86,9 @@ def measure() -> list[dict]:
 
 def markdown(rows: list[dict]) -> str:
     lines = [
-        "| curve | tolerance | uniform (smallest n) | adaptive flatten | Wang's formula |",
-        "| --- | ---: | ---: | ---: | ---: |",
+        "| curve | tolerance | uniform (smallest n) | adaptive flatten | greedy (fewest) | adaptive / greedy "
+        "| Wang's formula |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
 
     def cell(entry, tolerance):
@@ -92,6 +100,7 @@ def markdown(rows: list[dict]) -> str:
         mark = "*" if row["rational"] else ""
         lines.append(
             f"| {row['curve']} | {tol:g} | {cell(row['uniform'], tol)} | {cell(row['adaptive'], tol)} "
+            f"| {cell(row['greedy'], tol)} | {row['adaptive'][0] / row['greedy'][0]:.2f} "
             f"| {cell(row['wang'], tol)}{mark} |"
         )
     return "\n".join(lines)
@@ -102,7 +111,14 @@ def main() -> None:
         "Segments to stay within the tolerance; in parentheses the measured max error as a fraction of the "
         "tolerance.\n* rational curve: the quotient-rule bound of geometry/flatten.py, not Wang's formula.\n"
     )
-    print(markdown(measure()))
+    rows = measure()
+    print(markdown(rows))
+    ratios = [row["adaptive"][0] / row["greedy"][0] for row in rows]
+    worst = max(row["adaptive"][1] / row["tolerance"] for row in rows)
+    print(
+        f"\nadaptive / greedy over {len(rows)} rows: median {float(np.median(ratios)):.2f}, "
+        f"max {max(ratios):.2f}; adaptive's largest measured error {worst:.3f} of the tolerance"
+    )
 
 
 if __name__ == "__main__":

@@ -23,6 +23,12 @@ segments meet ``tolerance`` once ``n >= sqrt(max |C''| / (8 tolerance))``.
   ``|C''| <= (alpha_2 + 2 beta_1 V + beta_2 R) / m``. It is valid for every
   rational curve the constructor accepts (negative weights included) but can
   be far from tight; :meth:`BezierCurve.flatten` adapts instead.
+
+Adaptive flattening (:meth:`BezierCurve.flatten`) accepts a piece on
+:func:`chord_distance_bound`, the same interpolation error applied to the
+piece's samples: no farther from its chord segment than its farthest sample
+plus ``h^2 / 8 * max |C''|``. Its split points are placed where the samples
+say segments are needed, so counts stay close to the fewest possible.
 """
 
 from __future__ import annotations
@@ -169,8 +175,6 @@ _TARGET_SHARE = 0.95
 _REPLACEMENTS = 2
 #: Second looks, each with 4x the samples, at pieces whose samples pass but whose bound fails.
 _SHARPER_LOOKS = 2
-#: Passes that try neighbouring accepted pieces as one.
-_MERGE_PASSES = 2
 #: Floats of blossom work space per block of pieces.
 _PIECE_BLOCK_FLOATS = 1 << 20
 
@@ -366,7 +370,7 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
             limit[closer] = np.minimum(limit[closer], tolerance - flatten_resolution(degree, sharper[2]))
         return bounds <= limit, bounds, points
 
-    accepted_starts, accepted_stops, accepted_ends, accepted_bounds = [], [], [], []
+    accepted_starts, accepted_stops, accepted_ends = [], [], []
     whole = np.zeros(1), np.ones(1)
     flat, _, points = test(*whole, _CURVE_SAMPLES)
     if flat[0]:
@@ -409,7 +413,6 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
         accepted_starts.append(child_lo[take])
         accepted_stops.append(child_hi[take])
         accepted_ends.append(points[take, -1])
-        accepted_bounds.append(bounds[take])
         next_pieces = []
         if replace.any():
             next_pieces.append(_replaced(lo, hi, need, depth, tries, replace, owner, level, bounds, tolerance))
@@ -428,26 +431,6 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
     t = np.concatenate([[0.0], np.concatenate(accepted_stops)[order]])
     first = coefficients[0, :-1] / coefficients[0, -1] if rational else coefficients[0]
     vertices = np.concatenate([first[None], np.concatenate(accepted_ends)[order]], axis=0)
-    bounds = np.concatenate(accepted_bounds)[order]
-    for _ in range(_MERGE_PASSES):
-        # Neighbours whose needs add up to at most one segment are tried as one piece; of a run of
-        # consecutive successes every other pair merges, so no two merges share a piece.
-        need = np.sqrt(bounds / tolerance)
-        pair = np.flatnonzero(need[:-1] + need[1:] <= 1.0)
-        if pair.size == 0:
-            break
-        flat, pair_bounds, _ = test(t[pair], t[pair + 2], _PIECE_SAMPLES)
-        pair, pair_bounds = pair[flat], pair_bounds[flat]
-        if pair.size == 0:
-            break
-        run_start = np.append(True, np.diff(pair) != 1)
-        position = np.arange(pair.size) - np.maximum.accumulate(np.where(run_start, np.arange(pair.size), 0))
-        merged = position % 2 == 0
-        pair = pair[merged]
-        bounds[pair] = pair_bounds[merged]
-        bounds = np.delete(bounds, pair + 1)
-        t = np.delete(t, pair + 1)
-        vertices = np.delete(vertices, pair + 1, axis=0)
     return t, vertices
 
 
