@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs the GPU workloads of `curvepatch bench` (6: gpu_eval, 7: render) on a
-# real GPU over headless EGL and writes their tables to a file.
+# Runs the GPU workloads of `curvepatch bench` (6: gpu_eval, 7: render) and
+# benchmarks/host_frame_cost.py (the viewer's 60 fps goal: 1,024 patches,
+# 100,000 strands) on a real GPU over headless EGL and writes their tables to a file.
 #
 #   bash benchmarks/gpu-run.sh [OUT.md]      (default: gpu-bench.md in the repo root)
 #
@@ -11,8 +12,8 @@
 # machine without network access, point WHEELHOUSE at a folder of wheels made
 # beforehand on a connected machine, e.g.
 #   pip download -d wheelhouse numpy moderngl glcontext glfw pillow scipy setuptools wheel
-# and it installs from there with --no-index. Budget: under 5 minutes (the
-# two bench runs are capped at RENDER_TIMEOUT=100 and EVAL_TIMEOUT=170
+# and it installs from there with --no-index. Budget: under 7 minutes (the
+# runs are capped at RENDER_TIMEOUT=100, EVAL_TIMEOUT=170 and FRAME_TIMEOUT=120
 # seconds; the 10,000-patch evaluation is the long one, mostly host-side
 # preparation in GpuEvaluator).
 # It refuses to report a software renderer (llvmpipe) as a GPU run unless
@@ -67,6 +68,11 @@ for workload in render gpu_eval; do
     timeout "$limit" "$venv/bin/curvepatch" bench --only "$workload" \
         --markdown "${out%.md}.$workload.md" --json "${out%.md}.$workload.json" || status=$?
 done
-cat "${out%.md}.render.md" "${out%.md}.gpu_eval.md" > "$out" 2>/dev/null || true
+# The viewer goal's scale (1,024 patches, 100,000 strands): frame and host times of the viewer's
+# pipelines over EGL (offscreen, same draws as the window).
+echo "== host_frame_cost (at most ${FRAME_TIMEOUT:-120} s)"
+timeout "${FRAME_TIMEOUT:-120}" "$venv/bin/python" -m benchmarks.host_frame_cost --frames 10 \
+    > "${out%.md}.frames.md" || status=$?
+cat "${out%.md}.render.md" "${out%.md}.gpu_eval.md" "${out%.md}.frames.md" > "$out" 2>/dev/null || true
 echo "== wrote $out (and per-workload .md/.json beside it); exit status $status"
 exit $status

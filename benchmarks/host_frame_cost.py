@@ -12,7 +12,11 @@ recomputed) under :mod:`cProfile`. Host time = the frame's wall time minus
 the time inside moderngl's calls (draws, query reads, read-back: on
 llvmpipe those include the software GPU's own work, on a real GPU they
 return in microseconds). The profiler slows Python down, so host times are
-upper bounds. The "per-net split" rows force the tessellation pipeline's
+upper bounds. A second set of frames runs with moderngl's draws, dispatches,
+blits, read-backs and query reads stubbed out (:func:`_gpu_work_stubbed`):
+their wall time is the host's work alone, without the profiler (but also
+without the driver's own CPU cost per draw call, microseconds on a real
+GPU); the fps ceiling column is 1000 / that. The "per-net split" rows force the tessellation pipeline's
 sub-domain decision through the per-net bound (what it did before
 :class:`renderer.pipelines.gpu_objects.NetExtent`), for comparison.
 
@@ -24,6 +28,7 @@ Needs the Utah teapot (``benchmarks.surfaces.teapot_path``: ``CURVEPATCH_TEAPOT`
 from __future__ import annotations
 
 import argparse
+import contextlib
 import cProfile
 import os
 import platform
@@ -41,23 +46,30 @@ BUDGET_MS = 1000.0 / 60.0
 
 
 def _patch_scene(directory: Path, copies: int = 32):
-    """One patch_set object of ``copies`` teapots (32 patches each) on a grid, from a saved patch file."""
+    """One patch_set object of ``copies`` teapots (32 patches each), laid out as :func:`benchmarks.gpu._teapot_scene`
+    lays out its ``copies`` objects, from a saved patch file."""
     import geometry
-    from renderer.scene import Scene
+    from renderer.render_command import patch_file_scene
 
     from .surfaces import teapot_path
 
     teapot = geometry.PatchSet.load(teapot_path())
+    per_row = int(np.ceil(np.sqrt(copies)))
     patches = []
     for k in range(copies):
-        row, column = divmod(k, 8)
+        row, column = divmod(k, per_row)
         offset = np.array([8.0 * column, 6.0 * row, 0.0])
         patches += [geometry.BezierPatch(p.control_net + offset) for p in teapot.patches]
     path = directory / f"teapots-{copies}.txt"
     geometry.PatchSet(patches).save(path)
-    scene = Scene()
-    scene.add({"type": "patch_set", "path": str(path)})
-    return scene
+    return patch_file_scene(path)
+
+
+def _teapot_objects(copies: int = 32):
+    """The same 1,024 patches as ``copies`` separate patch_set objects (one per teapot)."""
+    from .gpu import _teapot_scene
+
+    return _teapot_scene(copies)
 
 
 def _hair_scene(strands: int = 100_000):
@@ -71,6 +83,28 @@ def _hair_scene(strands: int = 100_000):
 def _is_gl(key) -> bool:
     filename, _, name = key
     return "moderngl" in filename or "glcontext" in filename or "mgl." in name
+
+
+@contextlib.contextmanager
+def _gpu_work_stubbed():
+    """moderngl's draws, dispatches, blits, read-backs and query reads turned into no-ops: what a frame
+    costs then is the host's work alone (Python, numpy, moderngl's wrappers, uniform and buffer writes;
+    not the driver's own cost per draw call)."""
+    import moderngl
+
+    stubs = [(moderngl.VertexArray, "render", lambda self, *a, **k: None),
+             (moderngl.ComputeShader, "run", lambda self, *a, **k: None),
+             (moderngl.Context, "copy_framebuffer", lambda self, *a, **k: None),
+             (moderngl.Framebuffer, "read_into", lambda self, *a, **k: None),
+             (moderngl.Query, "primitives", property(lambda self: 0))]
+    saved = [(cls, name, cls.__dict__[name]) for cls, name, _ in stubs]
+    try:
+        for cls, name, stub in stubs:
+            setattr(cls, name, stub)
+        yield
+    finally:
+        for cls, name, original in saved:
+            setattr(cls, name, original)
 
 
 def measure(scene, pipeline: str, size: tuple[int, int], frames: int, per_net: bool) -> dict:
@@ -103,10 +137,17 @@ def measure(scene, pipeline: str, size: tuple[int, int], frames: int, per_net: b
                 hosts.append(host)
                 gls.append(wall - host)
             drawn = offscreen.last_stats.summary()
+            stubbed = []
+            with _gpu_work_stubbed():
+                for _ in range(frames):
+                    camera = camera.orbited(step)
+                    start = time.perf_counter()
+                    offscreen.render(camera)
+                    stubbed.append(time.perf_counter() - start)
     finally:
         GpuPrimitives.screen_subdivisions = original
     return {"wall": statistics.median(walls), "host": statistics.median(hosts), "gl": statistics.median(gls),
-            "drawn": drawn}
+            "stubbed": statistics.median(stubbed), "drawn": drawn}
 
 
 def main(argv=None) -> int:
@@ -119,27 +160,28 @@ def main(argv=None) -> int:
     from renderer.offscreen import get_context
 
     renderer = get_context(None).info["GL_RENDERER"]
-    rows = []
+    print(f"host cost per frame, {width}x{height}, 1 sample, camera orbiting 2 degrees a frame; median of "
+          f"{args.frames} frames; GL: {renderer}; {platform.machine()} with {os.cpu_count()} cores\n")
+    print("| scene | pipeline | drawn | host ms, GPU work stubbed | host ms, profiled | 60 fps budget ms "
+          "| host-bound fps ceiling | in GL calls ms (this GL) | frame ms (this GL) |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|", flush=True)
     with tempfile.TemporaryDirectory() as directory:
         scenes = [("1,024 patches (one patch set: 32 teapots)", lambda: _patch_scene(Path(directory))),
+                  ("1,024 patches as 32 objects (one per teapot)", _teapot_objects),
                   ("100,000 hair strands (700,000 spans)", _hair_scene)]
         for label, make in scenes:
             for pipeline in args.pipelines:
-                for per_net in ((False, True) if pipeline == "tessellation" else (False,)):
-                    result = measure(make(), pipeline, (width, height), args.frames, per_net)
-                    rows.append((label, pipeline + (", per-net split (before)" if per_net else ""), result))
-                    print(f"done: {label}, {pipeline}{' per-net' if per_net else ''}", file=sys.stderr, flush=True)
+                compare = pipeline == "tessellation" and "objects" not in label
+                for per_net in ((False, True) if compare else (False,)):
+                    r = measure(make(), pipeline, (width, height), args.frames, per_net)
+                    host_ms = r["host"] * 1e3
+                    name = pipeline + (", per-net split (before)" if per_net else "")
+                    # Rows print as they finish, so a run stopped by a timeout keeps what it measured.
+                    stubbed_ms = r["stubbed"] * 1e3
+                    print(f"| {label} | {name} | {r['drawn']} | {stubbed_ms:.2f} | {host_ms:.2f} | {BUDGET_MS:.1f} | "
+                          f"{1e3 / stubbed_ms:.0f} | {r['gl'] * 1e3:.0f} | {r['wall'] * 1e3:.0f} |", flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"host cost per frame, {width}x{height}, 1 sample, camera orbiting 2 degrees a frame; median of "
-          f"{args.frames} frames; GL: {renderer}; {platform.machine()} with {os.cpu_count()} cores, load average "
-          f"{load:.1f} at the end\n")
-    print("| scene | pipeline | drawn | host ms (profiled, upper bound) | 60 fps budget ms | host-bound fps ceiling "
-          "| in GL calls ms (this GL) | frame ms (this GL) |")
-    print("|---|---|---|---:|---:|---:|---:|---:|")
-    for label, pipeline, r in rows:
-        host_ms = r["host"] * 1e3
-        print(f"| {label} | {pipeline} | {r['drawn']} | {host_ms:.2f} | {BUDGET_MS:.1f} | {1e3 / host_ms:.0f} | "
-              f"{r['gl'] * 1e3:.0f} | {r['wall'] * 1e3:.0f} |")
+    print(f"\n_load average at the end: {load:.1f}_")
     return 0
 
 
