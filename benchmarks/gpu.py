@@ -170,6 +170,7 @@ def _frame_row(ctx: BenchContext, values: dict, scene, side, samples: int, pipel
         camera = offscreen.camera()
         timing = measure_interleaved([lambda: offscreen.render(camera)], ctx.timing)[0]
         used_samples = offscreen.samples
+        stats = offscreen.last_stats
     image = timing.result
     row = {
         **values,
@@ -178,6 +179,8 @@ def _frame_row(ctx: BenchContext, values: dict, scene, side, samples: int, pipel
         "MSAA": used_samples if used_samples > 1 else 0,
         "frame": format_seconds(timing.seconds),
         "fps": f"{1.0 / timing.seconds:.2g}",
+        "segments": stats.segments,
+        "triangles": stats.triangles,
     }
     checks = {"rendered a non-blank image": bool(np.any(image.reshape(-1, 4) != image[0, 0]))}
     return TableRow(row, checks), timing.seconds
@@ -221,7 +224,7 @@ def rendering(ctx: BenchContext) -> Section:
         fixed = uniform_level(_teapot_scene(), level)
         for samples in msaa:
             row, _ = _frame_row(ctx, {"scene": f"teapot, level {level}"}, fixed, side, samples, "tessellation")
-            row.values["triangles"] = 32 * level * level * 2
+            row.checks["GPU drew 2 L^2 triangles per patch"] = row.values["triangles"] == 32 * level * level * 2
             section.rows.append(row)
             ctx.progress(section)
     demo_side = sized(ctx, (640, 400), (1280, 800))
@@ -244,14 +247,16 @@ def rendering(ctx: BenchContext) -> Section:
             ctx, {"scene": f"{copies} teapot{'s' if copies > 1 else ''}, level {growth_level}"},
             uniform_level(_teapot_scene(copies), growth_level), sized(ctx, 256, 512), 1, "tessellation",
         )
-        row.values["triangles"] = copies * 32 * growth_level * growth_level * 2
+        row.checks["GPU drew 2 L^2 triangles per patch"] = \
+            row.values["triangles"] == copies * 32 * growth_level * growth_level * 2
         row.values["frame / copy"] = format_seconds(seconds / copies)
         section.rows.append(row)
         ctx.progress(section)
     section.notes += [
         f"GL: {renderer}. Frame: one OffscreenRenderer.render() of an already built renderer (draw and "
         "read-back of the RGBA8 image), median of repetitions; building the scene and the GPU data is not "
-        "included (see the start-up workload for that).",
+        "included (see the start-up workload for that). segments, triangles: what the GPU generated in that "
+        "frame (primitives queries, renderer DrawStats); uniform-level rows check them against 2 L^2 per patch.",
         "teapot (tolerance 0.25 px): every pipeline at its own screen-adaptive density; teapot, level L: the "
         "tessellation pipeline at settings.tessellation = 'uniform', uniform_level L (benchmarks/gpu.py uniform_level; "
         "above the driver's safe cap the patch is split into sub-domain instances: level 128 = 4 x 4 "
