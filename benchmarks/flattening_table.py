@@ -13,6 +13,9 @@ Prints a markdown table. For each curve and tolerance:
 * Wang: ``segments_for_tolerance(curve, tolerance)`` (for rational curves the
   quotient-rule bound documented in geometry/flatten.py, marked *).
 
+The same columns' ratio is then summarized over ``RANDOM_CURVES`` random
+curves (polynomial, positive and mixed weights), the worst cases listed.
+
 Every error is measured the same way: ``polyline_deviation`` with the
 vertices' parameters (the distance from ``C(t)`` to the segment that spans
 ``t``), sampled at 20,001 uniform parameters plus 8 per segment. All curves
@@ -25,10 +28,14 @@ from __future__ import annotations
 import numpy as np
 
 from benchmarks.curves import greedy_flatten_parameters
-from geometry import BezierCurve, circle, polyline_deviation, segments_for_tolerance
+from geometry import BezierCurve, GeometryError, circle, polyline_deviation, segments_for_tolerance
 
 SAMPLES = 20001
 TOLERANCES = (1e-2, 1e-3, 1e-4)
+#: Random curves beside the named ones: how many, their seed, and their tolerances.
+RANDOM_CURVES = 30
+RANDOM_SEED = 7
+RANDOM_TOLERANCES = (1e-2, 1e-3)
 
 QUADRATIC = [[0.0, 0.0], [1.0, 2.0], [2.0, 0.0]]
 CURVES = {
@@ -84,6 +91,39 @@ def measure() -> list[dict]:
     return rows
 
 
+def random_curves() -> list[tuple[str, BezierCurve]]:
+    """Degree 2-7 curves with control points in [-1, 1]^2; every third polynomial, positive or mixed weights."""
+    rng = np.random.default_rng(RANDOM_SEED)
+    curves = []
+    for index in range(RANDOM_CURVES):
+        degree = int(rng.integers(2, 8))
+        points = rng.uniform(-1.0, 1.0, (degree + 1, 2))
+        kind = ("polynomial", "positive weights", "mixed weights")[index % 3]
+        weights = None
+        if kind == "positive weights":
+            weights = rng.uniform(0.2, 3.0, degree + 1)
+        elif kind == "mixed weights":
+            weights = np.concatenate([[1.0], rng.uniform(-0.4, 2.0, degree - 1), [1.0]])
+        try:
+            curve = BezierCurve(points, weights)
+        except GeometryError:  # a mixed denominator with a root on [0, 1]: keep the points
+            curve, kind = BezierCurve(points), "polynomial"
+        curves.append((f"random {index}: degree {degree}, {kind}", curve))
+    return curves
+
+
+def random_ratios() -> list[tuple[float, str, float, int, int, float]]:
+    """``(adaptive / greedy, curve, tolerance, adaptive, greedy, adaptive error / tolerance)`` per random case."""
+    cases = []
+    for name, curve in random_curves():
+        for tolerance in RANDOM_TOLERANCES:
+            t = curve.flatten_parameters(tolerance)
+            greedy = greedy_flatten_parameters(curve, tolerance).size - 1
+            error = polyline_deviation(curve, curve.evaluate(t), t, samples=SAMPLES) / tolerance
+            cases.append(((t.size - 1) / greedy, name, tolerance, t.size - 1, greedy, error))
+    return cases
+
+
 def markdown(rows: list[dict]) -> str:
     lines = [
         "| curve | tolerance | uniform (smallest n) | adaptive flatten | greedy (fewest) | adaptive / greedy "
@@ -119,6 +159,16 @@ def main() -> None:
         f"\nadaptive / greedy over {len(rows)} rows: median {float(np.median(ratios)):.2f}, "
         f"max {max(ratios):.2f}; adaptive's largest measured error {worst:.3f} of the tolerance"
     )
+    cases = random_ratios()
+    ratios = np.array([case[0] for case in cases])
+    print(
+        f"\n{RANDOM_CURVES} random curves (seed {RANDOM_SEED}) at tolerances {', '.join(map(str, RANDOM_TOLERANCES))}: "
+        f"adaptive / greedy median {np.median(ratios):.2f}, 90th percentile {np.percentile(ratios, 90):.2f}, "
+        f"max {ratios.max():.2f}; largest measured error {max(case[5] for case in cases):.3f} of the tolerance. "
+        "Worst cases:"
+    )
+    for ratio, name, tolerance, adaptive, greedy, _ in sorted(cases, reverse=True)[:5]:
+        print(f"- {name}, tolerance {tolerance:g}: {adaptive} against {greedy} ({ratio:.2f})")
 
 
 if __name__ == "__main__":
