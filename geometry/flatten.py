@@ -355,6 +355,11 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
         )
     coefficients = _positive_coefficients(curve)
     rational, degree = curve.is_rational, curve.degree
+    # Work at unit scale: a power of two scales coordinates and tolerance exactly, and keeps squared
+    # distances of huge or tiny coordinates from overflowing or underflowing.
+    scale = math.ldexp(1.0, -math.frexp(magnitude)[1]) if magnitude > 0 else 1.0
+    coefficients[:, : curve.dimension] *= scale
+    message_tolerance, tolerance = tolerance, tolerance * scale
 
     def test(starts, stops, samples):
         bounds, points, size, sampled = _chord_bounds(coefficients, rational, starts, stops, samples)
@@ -374,9 +379,9 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
     whole = np.zeros(1), np.ones(1)
     flat, _, points = test(*whole, _CURVE_SAMPLES)
     if flat[0]:
-        return np.array([0.0, 1.0]), points[0, [0, -1]]
+        return np.array([0.0, 1.0]), points[0, [0, -1]] / scale
     if MAX_FLATTEN_DEPTH < 1:
-        _depth_error(tolerance, 0.0)
+        _depth_error(message_tolerance, 0.0)
     # Pieces to place children in: range, cumulative need on the density grid, depth, re-placements so far.
     lo, hi = whole
     need = _density(points, tolerance)
@@ -389,7 +394,7 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
         emitted = sum(part.size for part in accepted_starts)
         if emitted + int(counts.sum()) > MAX_FLATTEN_SEGMENTS:
             raise GeometryError(
-                f"tolerance: {tolerance!r} needs more than {MAX_FLATTEN_SEGMENTS} segments for this curve; "
+                f"tolerance: {message_tolerance!r} needs more than {MAX_FLATTEN_SEGMENTS} segments for this curve; "
                 "use a larger tolerance"
             )
         # Children at equal steps of the cumulative need (the need's inverse, by interpolation;
@@ -419,7 +424,7 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
         alone = split[owner] & ~flat
         if alone.any():
             if np.any(depth[owner[alone]] >= MAX_FLATTEN_DEPTH):
-                _depth_error(tolerance, float(child_lo[alone][0]))
+                _depth_error(message_tolerance, float(child_lo[alone][0]))
             next_pieces.append(
                 (child_lo[alone], child_hi[alone], _density(points[alone], tolerance),
                  depth[owner[alone]] + 1, np.zeros(int(alone.sum()), dtype=np.int64))
@@ -431,7 +436,7 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
     t = np.concatenate([[0.0], np.concatenate(accepted_stops)[order]])
     first = coefficients[0, :-1] / coefficients[0, -1] if rational else coefficients[0]
     vertices = np.concatenate([first[None], np.concatenate(accepted_ends)[order]], axis=0)
-    return t, vertices
+    return t, vertices / scale
 
 
 def _depth_error(tolerance: float, near: float):

@@ -152,6 +152,18 @@ def test_flatten_resolution_floor_scales_with_coordinates():
     assert polyline_deviation(far, far.flatten(1e-3)) <= 1e-3
 
 
+@pytest.mark.parametrize("exponent", [600, -600])
+def test_flatten_is_scale_free_at_huge_and_tiny_coordinates(exponent):
+    """Scaling by a power of two is exact: the same parameters, no overflow or underflow of squared distances."""
+    factor = math.ldexp(1.0, exponent)
+    for name in ("loop", "w1 = -0.5"):
+        curve = CURVES[name]
+        scaled = BezierCurve(curve.control_points * factor, curve.weights)
+        with np.errstate(all="raise"):
+            t = scaled.flatten_parameters(1e-3 * factor)
+        np.testing.assert_array_equal(t, curve.flatten_parameters(1e-3))
+
+
 def test_flatten_refuses_too_many_segments(monkeypatch):
     monkeypatch.setattr(flatten_module, "MAX_FLATTEN_SEGMENTS", 64)
     with pytest.raises(GeometryError, match="^tolerance: 1e-06 needs more than 64 segments"):
