@@ -175,7 +175,9 @@ class NetExtent:
         corners = np.array(list(itertools.product(*self.box.T)))
         clip = np.concatenate([corners, np.ones((8, 1))], axis=1) @ mvp.T
         w = clip[:, 3]
-        if not np.all(w > 1e-6 * np.maximum(1.0, np.linalg.norm(clip[:, :3], axis=1))):
+        # The GPU's visibility test per point is w > 1e-6 max(1, |clip.xyz|); over the box w is smallest
+        # and |clip.xyz| largest at corners, so this passes for every point of the box.
+        if not w.min() > 1e-6 * max(1.0, float(np.linalg.norm(clip[:, :3], axis=1).max())):
             return None
         viewport = np.asarray(viewport, dtype=np.float64)
         pixels = (clip[:, :2] / w[:, None] * 0.5 + 0.5) * viewport
