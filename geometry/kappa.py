@@ -135,11 +135,12 @@ def max_curvature_parameter(start, end, point, guess=None) -> np.ndarray:
     """
     v = end - start
     w = start - point
-    # The root is scale invariant: scale v, w to O(1) so their squares cannot under- or overflow.
+    # The root is scale invariant: scale v, w to O(1) so their squares cannot under- or overflow, by a
+    # power of two per part (exact; a complex division by a subnormal size would itself overflow).
     size = np.maximum(np.abs(v), np.abs(w))
-    size = np.where(size > 0, size, 1.0)
-    v = v / size
-    w = w / size
+    _, exponent = np.frexp(np.where(size > 0, size, 1.0))
+    v = np.ldexp(v.real, -exponent) + 1j * np.ldexp(v.imag, -exponent)
+    w = np.ldexp(w.real, -exponent) + 1j * np.ldexp(w.imag, -exponent)
     vv = v.real**2 + v.imag**2
     ww = w.real**2 + w.imag**2
     vw = (v.conjugate() * w).real

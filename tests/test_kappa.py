@@ -364,6 +364,19 @@ def test_bad_input_names_the_argument():
 
 # -- the solver's pieces -------------------------------------------------------------
 
+
+@pytest.mark.parametrize("exponent", [-1070, -1040, -600, 600, 1020])
+def test_max_curvature_parameter_is_scale_invariant_down_to_subnormals(exponent):
+    """The root does not depend on the scale: the same triple times 2^k (exact) gives the same t, without
+    overflow in the normalization (subnormal sizes included)."""
+    start, end, point = np.array([0.25 + 0.5j]), np.array([3.0 - 1.0j]), np.array([1.0 + 2.0j])
+    expected = max_curvature_parameter(start, end, point)
+    scale = np.ldexp(1.0, exponent)
+    with np.errstate(all="raise"):
+        got = max_curvature_parameter(start * scale, end * scale, point * scale)
+    assert 0.0 < expected[0] < 1.0
+    assert got[0] == pytest.approx(expected[0], abs=1e-12)
+
 @settings(max_examples=50, deadline=None)
 @given(st.lists(st.tuples(st.floats(-5, 5), st.floats(-5, 5)), min_size=3, max_size=3))
 def test_max_curvature_parameter_is_the_root_in_the_unit_interval(triple):
