@@ -138,8 +138,8 @@ def gpu_evaluation(ctx: BenchContext) -> Section:
         ctx.progress(section)
     section.notes += [
         f"GL: {renderer}. GPU path: GpuEvaluator(ctx).evaluate_patches(patches, u, v), float32, one 64x64 grid "
-        "of (u, v) pairs per patch; it computes S, dS/du, dS/dv and the unit normal per sample (4 records), "
-        "the CPU path BezierPatch.grid(64, 64) points only (float64).",
+        "of (u, v) pairs per patch; the kernel evaluates S, dS/du, dS/dv and the normal per sample and writes "
+        "the position only (1 of its 4 records), the CPU path BezierPatch.grid(64, 64) points only (float64).",
         "upload: time inside Context.buffer (buffer creation with its data); compute: ComputeShader.run "
         "followed by ctx.finish(); read-back: Buffer.read / read_into; host prep: the rest of the call (packing, "
         "layout, parameter mapping, the NaN check). Medians over the timed repetitions.",
