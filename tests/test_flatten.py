@@ -60,6 +60,23 @@ def test_flatten_meets_the_tolerance(name, tolerance):
         assert polyline_deviation(curve, polyline, samples=2049) <= tolerance
 
 
+def random_curve(degree, dimension, seed, weights, positive=(0.2, 4.0)):
+    """A seeded random Bezier curve in [-1, 1]^dimension: polynomial (``weights="none"``), with weights in
+    ``positive``, or with mixed-sign weights (end weights 1; polynomial if the denominator has a root)."""
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-1, 1, (degree + 1, dimension))
+    w = None
+    if weights == "positive":
+        w = rng.uniform(*positive, degree + 1)
+    elif weights == "mixed":
+        w = rng.uniform(-0.4, 2.0, degree + 1)
+        w[[0, -1]] = 1.0
+    try:
+        return BezierCurve(points, w)
+    except GeometryError:  # a random mixed denominator with a root on [0, 1]
+        return BezierCurve(points)
+
+
 @settings(max_examples=50, deadline=None)
 @given(
     degree=st.integers(1, 9),
@@ -69,18 +86,7 @@ def test_flatten_meets_the_tolerance(name, tolerance):
     tolerance=st.sampled_from([3e-2, 1e-3, 1e-4]),
 )
 def test_flatten_property(degree, dimension, seed, weights, tolerance):
-    rng = np.random.default_rng(seed)
-    points = rng.uniform(-1, 1, (degree + 1, dimension))
-    w = None
-    if weights == "positive":
-        w = rng.uniform(0.1, 5.0, degree + 1)
-    elif weights == "mixed":
-        w = rng.uniform(-0.4, 2.0, degree + 1)
-        w[[0, -1]] = 1.0
-    try:
-        curve = BezierCurve(points, w)
-    except GeometryError:  # a random mixed denominator with a root on [0, 1]
-        curve = BezierCurve(points)
+    curve = random_curve(degree, dimension, seed, weights, positive=(0.1, 5.0))
     polyline = curve.flatten(tolerance)
     t = curve.flatten_parameters(tolerance)
     assert polyline_deviation(curve, polyline, t, samples=4097) <= tolerance
@@ -197,21 +203,6 @@ def sampled_chord_distance(curve, samples=20001):
     """The oracle: the densely sampled max distance from the curve to its chord segment (a lower estimate)."""
     chord = curve.evaluate(np.array([0.0, 1.0]))
     return polyline_deviation(curve, chord, [0.0, 1.0], samples=samples)
-
-
-def random_curve(degree, dimension, seed, weights):
-    rng = np.random.default_rng(seed)
-    points = rng.uniform(-1, 1, (degree + 1, dimension))
-    w = None
-    if weights == "positive":
-        w = rng.uniform(0.2, 4.0, degree + 1)
-    elif weights == "mixed":
-        w = rng.uniform(-0.4, 2.0, degree + 1)
-        w[[0, -1]] = 1.0
-    try:
-        return BezierCurve(points, w)
-    except GeometryError:  # a random mixed denominator with a root on [0, 1]
-        return BezierCurve(points)
 
 
 @settings(max_examples=50, deadline=None)
