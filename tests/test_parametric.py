@@ -103,7 +103,9 @@ def _analytic_expressions():
             a.map(lambda s: f"tan(sin({s}) / 2)"),
             a.map(lambda s: f"-{s}"),
             a.map(lambda s: f"({s})^3"),
-            a.map(lambda s: f"({s})**-2 * 0 + pow(2 + sin({s}), 0.5)"),
+            # (1 + s^2) keeps the negative power's base >= 1: s itself may be identically 0 (t - t),
+            # and 0**-2 * 0 is NaN, not an analytic function.
+            a.map(lambda s: f"(1 + ({s})^2)**-2 * 0 + pow(2 + sin({s}), 0.5)"),
             st.tuples(a, a).map(lambda p: f"(1.5 + cos({p[0]}))^sin({p[1]})"),
         ),
         max_leaves=6,
