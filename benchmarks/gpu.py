@@ -153,7 +153,7 @@ def uniform_level(scene, level: int):
 
     Above the driver's safe cap the pipeline splits every patch into
     ``S x S`` sub-domain instances, ``S = ceil(level / cap)`` (the split path;
-    see :func:`renderer.tessellation_levels.uniform_density`).
+    see :func:`renderer.tessellation_levels.fixed_split`).
     """
     import dataclasses
 

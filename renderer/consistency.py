@@ -307,9 +307,9 @@ def check_patches(ev, name: str, patches: list, samples: int, tess_level: int) -
         cpu_n[sel] = references[k].normal(uu, vv)
         cpu_du[sel] = references[k].derivative(uu, vv, 1, 0)
         cpu_dv[sel] = references[k].derivative(uu, vv, 0, 1)
-    rows.append(_row(name, f"tessellation x{capture.subdivisions * capture.level}", "position",
+    rows.append(_row(name, f"tessellation x{capture.level}", "position",
                      np.linalg.norm(capture.positions - cpu, axis=1), piece_scale[capture.primitive], ev.precision))
-    rows += _normal_rows(name, f"tessellation x{capture.subdivisions * capture.level}", capture.vectors, cpu_n, cpu_du,
+    rows += _normal_rows(name, f"tessellation x{capture.level}", capture.vectors, cpu_n, cpu_du,
                          cpu_dv, ev.precision)
     return rows
 

@@ -59,7 +59,7 @@ from .gpu_data import (
     precision_dtype,
     surface_layout,
 )
-from .tessellation_levels import exact_density, patch_counts, safe_level, segment_count, subdivisions_for, uniform_density
+from .tessellation_levels import fixed_split, patch_counts, safe_level, segment_count, subdivisions_for
 
 METHODS = ("compute", "tessellation")
 #: Finest tessellation grid ``N`` that ``method="tessellation"`` searches for the requested parameters.
@@ -78,8 +78,9 @@ class TessellationCapture:
     column 0, the segment's own parameter); ``positions`` ``(N, d)``;
     ``vectors``: unit normals (patches) or ``dC/dt`` (curves), ``(N, 3)`` /
     ``(N, d)``; ``packed``: the data drawn (unpack it for a CPU reference);
-    ``subdivisions`` and ``level``: the draw's ``S`` and per-sub-domain level
-    (for a tolerance-driven capture: the cap, the levels being the GPU's own).
+    ``subdivisions`` and ``level``: the draw's ``S`` and its segments per
+    piece / edge in all (for a tolerance-driven capture: the cap, the levels
+    being the GPU's own).
     """
 
     primitive: np.ndarray
@@ -619,15 +620,17 @@ class GpuEvaluator:
                  tolerance: float | None = None) -> TessellationCapture:
         """Draw every primitive of ``packed`` with ``S`` sub-domains and read the capture.
 
-        Fixed ``level`` (per sub-domain), or, with ``tolerance``, the levels the
-        control stage computes itself (object space; ``level`` is then only
-        the cap used to size the capture buffer).
+        Fixed: ``level`` segments per piece / edge in all, shared by the ``S``
+        sub-domains (:func:`renderer.tessellation_levels.fixed_split`). With
+        ``tolerance``: the levels the control stage computes itself (object
+        space; ``level`` is then the cap, the largest level of one sub-domain).
         """
         record = self._capture_dtype()
         # std430: the record array starts at the record's alignment (vec4: 16, dvec4: 32).
         header = 32 if self._real_size == 8 else 16
         instances = subdivisions * subdivisions if kind == "patch" else subdivisions
-        per_instance = (level + 1) ** 2 if kind == "patch" else level + 1
+        largest = level if tolerance is not None else int(np.diff(fixed_split(level, self.level_cap)).max())
+        per_instance = (largest + 1) ** 2 if kind == "patch" else largest + 1
         sizes = curve_program_defines if kind == "curve" else patch_program_defines
         defines = self._defines(CAPTURE=None, CURVEPATCH_POINT_MODE=None, **sizes(packed.max_degree))
         make_current(self.ctx)
@@ -728,8 +731,7 @@ class GpuEvaluator:
             counts = [np.concatenate(patch_counts(p, tolerance)) for p in pieces]
             subdivisions = subdivisions_for(int(np.max(counts, initial=1)), self.level_cap)
             return self._capture("patch", packed, subdivisions, self.level_cap, tolerance)
-        subdivisions, per_level = uniform_density(level, self.level_cap)
-        return self._capture("patch", packed, subdivisions, per_level)
+        return self._capture("patch", packed, subdivisions_for(level, self.level_cap), level)
 
     def tessellate_curves(self, curves, level: int | None = None, tolerance: float | None = None) -> TessellationCapture:
         """Run ``tess/curve.tese`` (isolines) over every Bezier piece of ``curves`` (``level`` or ``tolerance`` as above)."""
@@ -743,8 +745,7 @@ class GpuEvaluator:
             counts = [segment_count(p, tolerance) for p in pieces]
             subdivisions = subdivisions_for(int(max(counts, default=1)), self.level_cap)
             return self._capture("curve", packed, subdivisions, self.level_cap, tolerance)
-        subdivisions, per_level = uniform_density(level, self.level_cap)
-        return self._capture("curve", packed, subdivisions, per_level)
+        return self._capture("curve", packed, subdivisions_for(level, self.level_cap), level)
 
     # -- evaluate_* with method="tessellation": look up the grid ----------------------------------------
     @staticmethod
@@ -777,15 +778,13 @@ class GpuEvaluator:
 
     def _segment_values_by_tessellation(self, packed, segment, local_t, order: int) -> np.ndarray:
         n = self._grid_for(local_t)
-        subdivisions, level = exact_density(n, self.level_cap)
-        capture = self._capture("curve", packed, subdivisions, level)
+        capture = self._capture("curve", packed, subdivisions_for(n, self.level_cap), n)
         rows = self._lookup(capture, segment, local_t[:, None], n)
         return (capture.positions if order == 0 else capture.vectors)[rows]
 
     def _patch_values_by_tessellation(self, packed, patch, uv) -> np.ndarray:
         n = self._grid_for(uv.reshape(-1))
-        subdivisions, level = exact_density(n, self.level_cap)
-        capture = self._capture("patch", packed, subdivisions, level)
+        capture = self._capture("patch", packed, subdivisions_for(n, self.level_cap), n)
         rows = self._lookup(capture, patch, uv, n)
         records = np.zeros((patch.size, 4, packed.dimension))
         records[:, 0] = capture.positions[rows]

@@ -703,7 +703,8 @@ class RenderSettings:
     every curve piece (Bezier piece, hair span, expression curve) and every
     patch edge ``uniform_level`` segments, whatever its size on screen (the
     same counts in every pipeline; levels above the driver's cap split into
-    ``S`` sub-domains, see :func:`renderer.tessellation_levels.uniform_density`).
+    ``S`` sub-domains that share the count exactly, see
+    :func:`renderer.tessellation_levels.fixed_split`).
     """
 
     width: int = 1280

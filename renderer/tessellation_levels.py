@@ -133,24 +133,15 @@ def split_counts(counts, cap: int) -> tuple[int, np.ndarray]:
     return subdivisions, -(-counts // subdivisions)
 
 
-def uniform_density(segments_per_edge: int, cap: int) -> tuple[int, int]:
-    """``(S, level)`` with ``S * level >= segments_per_edge`` and ``level <= cap``.
+def fixed_split(segments_per_edge: int, cap: int) -> np.ndarray:
+    """Where each of the ``S = ceil(N / cap)`` sub-domains of a fixed-level draw starts: ``floor(k N / S)``,
+    ``k = 0 .. S`` (the last is ``N``), as ``lib/tess_uniforms.glsl`` ``fixed_first`` computes them.
 
-    ``S = ceil(N / cap)``, ``level = ceil(N / S)``: for ``N = 256`` and cap 32,
-    8 sub-domains of level 32 (exactly 256 segments per edge).
+    The control stages give sub-domain ``k`` the difference of consecutive
+    entries as its level (``floor(N / S)`` or ``ceil(N / S) <= cap``) and the
+    evaluation stages put its vertices at ``(first + j) / N``: ``N = 100`` at
+    cap 32 is 4 x 25, ``N = 97`` is 24, 24, 24, 25, exactly ``N`` segments.
     """
     segments_per_edge = as_int(segments_per_edge, "segments_per_edge", minimum=1)
     subdivisions = subdivisions_for(segments_per_edge, cap)
-    return subdivisions, -(-segments_per_edge // subdivisions)
-
-
-def exact_density(segments_per_edge: int, cap: int) -> tuple[int, int]:
-    """``(S, level)`` with ``S * level == segments_per_edge`` exactly and ``level <= cap``.
-
-    The smallest ``S >= ceil(N / cap)`` that divides ``N`` (at worst ``S = N``, level 1).
-    """
-    segments_per_edge = as_int(segments_per_edge, "segments_per_edge", minimum=1)
-    subdivisions = subdivisions_for(segments_per_edge, cap)
-    while segments_per_edge % subdivisions:
-        subdivisions += 1
-    return subdivisions, segments_per_edge // subdivisions
+    return np.arange(subdivisions + 1) * segments_per_edge // subdivisions

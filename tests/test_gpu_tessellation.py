@@ -17,12 +17,11 @@ from renderer.evaluator import GpuEvaluator
 from renderer.gpu_data import unpack_patches, unpack_segments
 from renderer.tessellation_levels import (
     SOFTWARE_SAFE_LEVEL,
-    exact_density,
+    fixed_split,
     patch_counts,
     safe_level,
     segment_count,
     split_counts,
-    uniform_density,
 )
 
 TEAPOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt"
@@ -45,10 +44,11 @@ def test_safe_level_caps_llvmpipe(ev):
 
 
 def test_density_splits():
-    assert uniform_density(256, 32) == (8, 32)
-    assert uniform_density(100, 32) == (4, 25)
-    assert exact_density(100, 32) == (4, 25)
-    assert exact_density(97, 32) == (97, 1)  # a prime: only unit levels reach exactly 97
+    np.testing.assert_array_equal(fixed_split(256, 32), np.arange(9) * 32)  # 8 sub-domains of 32
+    np.testing.assert_array_equal(fixed_split(100, 32), [0, 25, 50, 75, 100])
+    np.testing.assert_array_equal(fixed_split(97, 32), [0, 24, 48, 72, 97])  # a prime: 24, 24, 24, 25
+    np.testing.assert_array_equal(fixed_split(32, 32), [0, 32])
+    np.testing.assert_array_equal(fixed_split(1, 32), [0, 1])
     subdivisions, levels = split_counts([1, 31, 32, 33, 200], 32)
     assert subdivisions == 7
     np.testing.assert_array_equal(levels, [1, 5, 5, 5, 29])
@@ -207,7 +207,7 @@ def test_subdomain_borders_and_shared_edges_bit_identical_at_256_per_edge(ev, te
     # Two body and two bottom patches: four shared edges, two of them run in opposite directions.
     patches = [teapot_patches[k] for k in (8, 9, 30, 31)]
     capture = ev.tessellate_patches(patches, 256)
-    assert (capture.subdivisions, capture.level) == (8, 32)
+    assert (capture.subdivisions, capture.level) == (8, 256)
     assert _assert_shared_edges_bit_identical(capture, patches) == 4
     for k in range(len(patches)):
         mine = capture.primitive == k
@@ -220,10 +220,27 @@ def test_subdomain_borders_and_shared_edges_bit_identical_at_256_per_edge(ev, te
             np.testing.assert_array_equal(bits, bits[first][group.reshape(-1)])
 
 
+
+def test_a_level_the_sub_domains_cannot_share_evenly_is_drawn_exactly(ev, teapot_patches):
+    """37 segments per edge at llvmpipe's cap of 32: two sub-domains of 18 and 19, every vertex on the
+    1/37 grid (the compute pipeline's uniform grid), 38 x 38 distinct (u, v) per patch, and shared edges
+    still bit-identical although a neighbour that runs an edge the other way sees the 19 first."""
+    capture = ev.tessellate_patches(teapot_patches, 37)
+    assert (capture.subdivisions, capture.level) == (2, 37)
+    for k in range(len(teapot_patches)):
+        uv = capture.parameters[capture.primitive == k]
+        np.testing.assert_allclose(uv * 37, np.round(uv * 37), atol=1e-5)  # k / 37 (a float32 division)
+        assert np.unique(uv, axis=0).shape[0] == 38 * 38
+    assert _assert_shared_edges_bit_identical(capture, teapot_patches) >= 40
+    curves = ev.tessellate_curves([BezierCurve(np.array([[0.0, 0.0], [1.0, 2.0], [3.0, -1.0], [4.0, 0.5]]))], 97)
+    assert (curves.subdivisions, curves.level) == (4, 97)
+    t = np.unique(curves.parameters[:, 0])
+    np.testing.assert_allclose(t, np.arange(98) / 97, atol=1e-6)
+
 def test_256_segments_per_edge_is_correct_geometry(ev, teapot_patches):
     patches = [teapot_patches[0], teapot_patches[20]]  # a body patch and a lid patch with the apex
     capture = ev.tessellate_patches(patches, 256)
-    assert (capture.subdivisions, capture.level) == (8, 32)  # never a level above the safe cap
+    assert (capture.subdivisions, capture.level) == (8, 256)  # 8 sub-domains of level 32, never above the cap
     references = unpack_patches(capture.packed)
     for k, reference in enumerate(references):
         mine = capture.primitive == k
@@ -266,7 +283,7 @@ def test_curve_isolines_capture_their_parameters(ev):
     rng = np.random.default_rng(12)
     curves = [BezierCurve(rng.uniform(-1, 1, (n + 1, 2))) for n in (1, 3, 9, 15)]
     capture = ev.tessellate_curves(curves, 100)
-    assert (capture.subdivisions, capture.level) == (4, 25)
+    assert (capture.subdivisions, capture.level) == (4, 100)
     references = unpack_segments(capture.packed)
     for k, reference in enumerate(references):
         mine = capture.primitive == k

@@ -389,13 +389,12 @@ def _uniform(scene: Scene, level: int) -> Scene:
 @pytest.mark.parametrize("level", [7, 37])
 def test_uniform_mode_draws_exactly_the_level_per_piece_and_edge(ctx, level):
     """Every curve piece (Bezier piece, expression curve, hair span) gets N segments and every patch 2 N^2
-    triangles, N = level; above the driver's cap the level splits into S = ceil(level / cap) sub-domains of
-    ceil(level / S), so N = S ceil(level / S) (37 -> 2 x 19 = 38 at llvmpipe's cap of 32)."""
+    triangles, N = level exactly; above the driver's cap S = ceil(level / cap) sub-domains share the N
+    (37 -> 18 + 19 at llvmpipe's cap of 32)."""
     scene = _uniform(_scene(*UNIFORM_OBJECTS), level)
     cap = safe_level(gl_info(ctx))
-    subdivisions = -(-level // cap)
-    drawn = subdivisions * -(-level // subdivisions)
-    assert (drawn == level) == (level <= cap)
+    assert (level > cap) == (level == 37)  # one level below the cap, one split into sub-domains
+    drawn = level
     bspline, _, hair, patch, wave = scene.objects
     pieces = len(bspline.geometry.to_bezier()) + 1 + len(hair.geometry) * (4 - 1)
     patches = len(patch.patches()) + len(wave.patches())

@@ -40,7 +40,7 @@ from ..context import gl_info
 from ..overlays import LineSet, Overlays, curve_overlays, surface_overlays, to_3d
 from ..scene_fields import plural
 from ..styles import LineStyle, srgb_to_linear
-from ..tessellation_levels import safe_level, uniform_density
+from ..tessellation_levels import safe_level, subdivisions_for
 
 PREMULTIPLIED = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
 
@@ -475,7 +475,7 @@ class Density:
     """How densely the compute and cpu pipelines tessellate an object for one frame.
 
     ``level``: uniform mode, segments per curve piece / patch edge (the
-    tessellation pipeline's count ``S * ceil(N / S)``, :meth:`Pipeline.uniform_segments`);
+    tessellation pipeline draws exactly that many too);
     ``None``: adaptive, to ``tolerance`` (object units: the object's pixel
     tolerance at its point nearest the camera).
     """
@@ -558,21 +558,14 @@ class Pipeline:
         self.cap = safe_level(gl_info(ctx))
 
     def uniform_split(self, level: int) -> tuple[int, int]:
-        """Uniform mode's ``(S, per sub-domain level)`` for ``level`` segments per piece / edge:
-        ``S = ceil(level / cap)`` sub-domains of ``ceil(level / S)`` (:func:`uniform_density`)."""
-        return uniform_density(level, self.cap)
-
-    def uniform_segments(self, level: int) -> int:
-        """Segments per curve piece / patch edge that uniform mode draws for ``level``: ``S * ceil(level / S)``,
-        ``level`` itself up to the cap and whenever ``S`` divides it."""
-        subdivisions, per_subdomain = self.uniform_split(level)
-        return subdivisions * per_subdomain
+        """Uniform mode's ``(S, N)`` for ``N = level`` segments per piece / edge: ``S = ceil(N / cap)``
+        sub-domains sharing the ``N`` exactly (:func:`renderer.tessellation_levels.fixed_split`)."""
+        return subdivisions_for(level, self.cap), level
 
     def density(self, frame: FrameState, obj, world_points: np.ndarray) -> Density:
         """What ``obj`` is tessellated to in ``frame`` (see :class:`Density`)."""
         level = frame.uniform_level
-        return Density(frame.object_tolerance(obj, world_points),
-                       None if level is None else self.uniform_segments(level),
+        return Density(frame.object_tolerance(obj, world_points), level,
                        tolerance_px_wanted=frame.tolerance_px_for(obj))
 
     def curves(self, obj) -> CurveDrawable:  # pragma: no cover - interface

@@ -11,10 +11,11 @@ every vertex from the control points in the storage buffers
 ``render/mesh_parametric.comp``) and writes the lines/triangles, and the
 result is drawn through the same stroke and surface stages as the ``cpu``
 pipeline's meshes. The buffers are rebuilt only when the wanted tolerance
-leaves ``[0.5, 1]`` of what they were built for, the uniform level changes,
-or the object changes (:class:`~renderer.pipelines.base.PlannedDrawable`).
-In uniform mode every curve piece and patch edge gets the tessellation
-pipeline's uniform count (:meth:`Pipeline.uniform_segments`).
+leaves what they were built for (:meth:`~renderer.pipelines.base.Density.covers`),
+the uniform level changes, or the object changes
+(:class:`~renderer.pipelines.base.PlannedDrawable`). In uniform mode every
+curve piece and patch edge gets ``uniform_level`` segments, as in the
+tessellation pipeline.
 """
 
 from __future__ import annotations

@@ -19,16 +19,18 @@ evaluation stage), ``S = ceil(N_max / cap)`` from the screen-space bounds of
 :mod:`gpu_objects` (the ones the control stage computes).
 
 Uniform mode (``settings.tessellation = "uniform"``) uses the control
-stages' fixed-level mode: every curve piece and patch edge gets
-``uniform_level`` segments as ``S`` sub-domains of level ``ceil(N / S)``
-(:meth:`Pipeline.uniform_split`), with no bound evaluated at all.
+stages' fixed-level mode: every curve piece and patch edge gets exactly
+``N = uniform_level`` segments, shared by ``S = ceil(N / cap)`` sub-domains
+(:meth:`Pipeline.uniform_split`, :func:`tessellation_levels.fixed_split`), at
+the parameters ``k / N`` the compute and cpu pipelines use too, with no bound
+evaluated at all.
 """
 
 from __future__ import annotations
 
 import moderngl
 
-from ..tessellation_levels import uniform_density
+from ..tessellation_levels import subdivisions_for
 from .base import CurveDrawable, FrameState, Pipeline, SurfaceDrawable, set_uniforms
 from .gpu_objects import GpuPrimitives, parametric_segments, parametric_source
 
@@ -38,9 +40,9 @@ LEVELS_FIXED, LEVELS_SCREEN = 0, 2
 class TessellationPipeline(Pipeline):
     name = "tessellation"
 
-    def fixed_levels(self, subdivisions: int, level: int) -> dict:
-        """Control-stage uniforms for ``subdivisions`` sub-domains of one fixed ``level``."""
-        return {"u_level_mode": LEVELS_FIXED, "u_level": float(level), "u_max_level": float(self.cap),
+    def fixed_levels(self, subdivisions: int, segments: int) -> dict:
+        """Control-stage uniforms for ``segments`` per piece / edge shared by ``subdivisions`` sub-domains."""
+        return {"u_level_mode": LEVELS_FIXED, "u_level": float(segments), "u_max_level": float(self.cap),
                 "u_subdivisions": subdivisions}
 
     def screen_levels(self, primitives: GpuPrimitives, frame: FrameState, obj, tolerance_px: float) -> dict:
@@ -116,7 +118,7 @@ class TessCurves(CurveDrawable):
         elif self.parametric is not None:
             # No control points to bound in the control stage: a uniform count planned here.
             count = parametric_segments(self.parametric, frame.object_tolerance(self.obj, self.world_points))
-            levels = pipeline.fixed_levels(*uniform_density(count, pipeline.cap))
+            levels = pipeline.fixed_levels(subdivisions_for(count, pipeline.cap), count)
         else:
             levels = pipeline.screen_levels(self.primitives, frame, self.obj, frame.tolerance_px_for(self.obj))
         set_uniforms(self.program, {**uniforms, **levels, "u_segment_count": self.primitives.count})

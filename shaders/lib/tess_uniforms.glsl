@@ -8,6 +8,8 @@
 //           CURVEPATCH_LEVELS_OBJECT     chordal tolerance u_tolerance (object units)
 //           CURVEPATCH_LEVELS_SCREEN     chordal tolerance u_tolerance_px (pixels)
 //   float u_level, u_tolerance, u_tolerance_px
+//           (fixed mode: u_level = N segments per curve piece / patch edge in
+//           all, shared exactly among the S sub-domains: see fixed_first)
 //   float u_max_level                     cap (renderer/tessellation_levels.py safe_level:
 //                                         32 on llvmpipe, whose output is wrong above ~40)
 //   int   u_subdivisions                  S >= 1: each patch is drawn as S x S sub-domains
@@ -32,6 +34,25 @@ uniform float u_tolerance;
 uniform float u_tolerance_px;
 uniform float u_max_level;
 uniform int u_subdivisions;
+
+// Fixed mode: sub-domain `cell` of S takes segments fixed_first(cell) ..
+// fixed_first(cell + 1) - 1 of the N = u_level, so every vertex lies at a
+// multiple k / N of the piece's (or edge's) parameter and the counts differ
+// by at most one (the host picks S = ceil(N / cap): each is <= the cap).
+int fixed_total() {
+    return int(u_level + 0.5);
+}
+int fixed_first(int cell) {
+    return (cell * fixed_total()) / max(u_subdivisions, 1);
+}
+float fixed_count(int cell) {
+    return float(fixed_first(cell + 1) - fixed_first(cell));
+}
+// The vertex number k in 0..N of tessellation coordinate `coordinate` (a multiple of
+// 1 / fixed_count(cell) from the tessellator) in sub-domain `cell`.
+int fixed_index(int cell, float coordinate) {
+    return fixed_first(cell) + int(round(coordinate * fixed_count(cell)));
+}
 
 // Full-primitive segment count -> the level of one of S sub-domains.
 float subdomain_level(float count) {

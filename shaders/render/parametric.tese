@@ -2,7 +2,8 @@
 // drawn as isolines: the curve's generated GLSL (parametric_position,
 // parametric_derivative, parametric_domain) precedes this file, and the
 // levels come from tess/curve.tesc in fixed mode (u_level uniform segments
-// per sub-domain, u_subdivisions instances). Outputs as tess/curve.tese.
+// in all, shared among u_subdivisions instances; the vertex k of them sits at
+// s = k / u_level). Outputs as tess/curve.tese.
 #include "lib/tess_uniforms.glsl"
 
 layout(isolines, equal_spacing) in;
@@ -16,7 +17,7 @@ out float te_t;
 flat out int te_curve;
 
 void main() {
-    float s = (float(tc_piece) + gl_TessCoord.x) / float(max(u_subdivisions, 1));
+    float s = float(fixed_index(tc_piece, gl_TessCoord.x)) / float(fixed_total());
     float t = mix(parametric_domain.x, parametric_domain.y, s);
     vec4 world = u_model * vec4(parametric_position(t), 1.0);
     te_position_world = world.xyz;

@@ -2,8 +2,9 @@
 // Tessellation control for Bezier curve segments drawn as isolines
 // (GL_PATCHES, patch_vertices = 1, vertex stage tess/patch.vert).
 // gl_TessLevelOuter[0] = 1 line, gl_TessLevelOuter[1] = segments along it:
-// u_level (fixed) or Wang's count for the tolerance (lib/tess_levels.glsl),
-// divided among the S = u_subdivisions sub-domains (instances).
+// this sub-domain's share of u_level (fixed; lib/tess_uniforms.glsl fixed_count)
+// or Wang's count for the tolerance (lib/tess_levels.glsl) divided among the
+// S = u_subdivisions sub-domains (instances).
 #ifndef CURVEPATCH_MAX_POINTS
 #define CURVEPATCH_MAX_POINTS 32
 #endif
@@ -29,7 +30,7 @@ void main() {
     gl_out[gl_InvocationID].gl_Position = vec4(0.0);
     gl_TessLevelOuter[0] = 1.0;
     if (u_level_mode == CURVEPATCH_LEVELS_FIXED) {
-        gl_TessLevelOuter[1] = clamp(u_level, 1.0, u_max_level);
+        gl_TessLevelOuter[1] = clamp(fixed_count(v_subdomain[0]), 1.0, u_max_level);
         return;
     }
     CurveSegment segment = curve_segment(v_primitive[0]);

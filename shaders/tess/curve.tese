@@ -1,7 +1,9 @@
 #version 430
 // Tessellation evaluation for Bezier curve segments as isolines (after
-// tess/curve.tesc). Evaluates the segment at t = (piece + gl_TessCoord.x) / S
-// with lib/curve.glsl (the isoline sits at gl_TessCoord.y = 0).
+// tess/curve.tesc). Evaluates the segment with lib/curve.glsl at
+// t = (piece + gl_TessCoord.x) / S, or in fixed mode at t = k / N, the vertex's
+// number among the N = u_level segments (lib/tess_uniforms.glsl fixed_index);
+// the isoline sits at gl_TessCoord.y = 0.
 //
 // Outputs: te_position_world = (u_model * C(t)).xyz,
 //          te_tangent_world  = mat3(u_model) * dC/dt (not normalized),
@@ -36,7 +38,9 @@ flat out int te_curve;
 precise gl_Position;
 
 void main() {
-    precise real t = (real(tc_piece) + real(gl_TessCoord.x)) / real(max(u_subdivisions, 1));
+    precise real t = u_level_mode == CURVEPATCH_LEVELS_FIXED
+        ? real(fixed_index(tc_piece, gl_TessCoord.x)) / real(fixed_total())
+        : (real(tc_piece) + real(gl_TessCoord.x)) / real(max(u_subdivisions, 1));
     realvec3 d[CURVEPATCH_MAX_ORDER + 1];
     evaluate_curve_segment(curve_segment(tc_primitive), t, 1, d);
 #ifdef CAPTURE

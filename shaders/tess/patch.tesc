@@ -44,8 +44,10 @@ void main() {
     }
     gl_out[gl_InvocationID].gl_Position = vec4(0.0);
     if (u_level_mode == CURVEPATCH_LEVELS_FIXED) {
-        float level = clamp(u_level, 1.0, u_max_level);
-        set_levels(level, level, level, level, level, level);
+        // This cell's shares of the N = u_level segments along u and v (lib/tess_uniforms.glsl).
+        float along_u = clamp(fixed_count(cell.x), 1.0, u_max_level);
+        float along_v = clamp(fixed_count(cell.y), 1.0, u_max_level);
+        set_levels(along_v, along_u, along_v, along_u, along_u, along_v);
         return;
     }
     PatchRecord p = patch_record(v_primitive[0]);

@@ -1,10 +1,13 @@
 #version 430
 // Tessellation evaluation for Bezier patches (after tess/patch.tesc).
 // Evaluates the patch at (u, v) = (cell + gl_TessCoord.xy) / S, the cell's
-// sub-rectangle of [0, 1]^2 (S = u_subdivisions), with lib/patch.glsl, from
-// the parameter pairs (u, 1 - u), (v, 1 - v) of subdomain_pair: vertices on
-// an edge shared with another patch, or on a border between two cells, get
-// bit-identical positions from both sides.
+// sub-rectangle of [0, 1]^2 (S = u_subdivisions), or in fixed mode at the
+// grid parameters (k / N, l / N) of the vertex's numbers among the N = u_level
+// segments per edge (lib/tess_uniforms.glsl fixed_index: the compute
+// pipeline's uniform grid, bit for bit), with lib/patch.glsl, from the
+// parameter pairs (u, 1 - u), (v, 1 - v) of subdomain_pair / grid_pair:
+// vertices on an edge shared with another patch, or on a border between two
+// cells, get bit-identical positions from both sides.
 //
 // Outputs: te_position_world = (u_model * S(u, v)).xyz,
 //          te_normal_world   = unit normal through the inverse transpose of u_model,
@@ -44,8 +47,11 @@ precise gl_Position;
 
 void main() {
     int subdivisions = max(u_subdivisions, 1);
-    precise realvec2 pu = subdomain_pair(tc_cell.x, subdivisions, gl_TessCoord.x);
-    precise realvec2 pv = subdomain_pair(tc_cell.y, subdivisions, gl_TessCoord.y);
+    bool fixed_levels = u_level_mode == CURVEPATCH_LEVELS_FIXED;
+    precise realvec2 pu = fixed_levels ? grid_pair(fixed_index(tc_cell.x, gl_TessCoord.x), fixed_total())
+                                : subdomain_pair(tc_cell.x, subdivisions, gl_TessCoord.x);
+    precise realvec2 pv = fixed_levels ? grid_pair(fixed_index(tc_cell.y, gl_TessCoord.y), fixed_total())
+                                : subdomain_pair(tc_cell.y, subdivisions, gl_TessCoord.y);
     PatchPoint point = evaluate_patch_pairs(tc_primitive, pu, pv);
 #ifdef CAPTURE
     capture_vertex(point.position, point.normal, realvec4(real(gl_TessCoord.x), real(gl_TessCoord.y), pu.x, pv.x),
