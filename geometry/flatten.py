@@ -33,12 +33,13 @@ say segments are needed, so counts stay close to the fewest possible.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 
 from ._validate import GeometryError, as_float_array, as_int, as_points, positive_scalar
-from .bernstein import bernstein_min_abs, de_casteljau_block
+from .bernstein import MAX_BERNSTEIN_DEGREE, bernstein, bernstein_min_abs, de_casteljau_block
 from .bezier import BezierCurve
 from .curve import Curve
 
@@ -102,13 +103,20 @@ def segments_for_tolerance(curve: BezierCurve, tolerance: float) -> int:
 
 def _segment_distances(points: np.ndarray, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
     """Distance from ``points (k, d)`` to segments ``starts/ends (k, d)`` pairwise, or ``(k, s)`` all pairs."""
+    return np.sqrt(_squared_segment_distances(points, starts, ends))
+
+
+def _squared_segment_distances(points: np.ndarray, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Squares of :func:`_segment_distances` (same broadcasting)."""
     chord = ends - starts
     offset = points - starts
     chord2 = np.einsum("...d,...d->...", chord, chord)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        along = np.where(chord2 > 0, np.einsum("...d,...d->...", offset, chord) / chord2, 0.0)
-    rest = offset - np.clip(along, 0.0, 1.0)[..., None] * chord
-    return np.sqrt(np.einsum("...d,...d->...", rest, rest))
+    dot = np.einsum("...d,...d->...", offset, chord)
+    # Projection parameter along the chord, 0 for a degenerate (zero-length) chord.
+    along = np.divide(dot, chord2, out=np.zeros_like(dot), where=chord2 > 0)
+    np.clip(along, 0.0, 1.0, out=along)
+    rest = offset - along[..., None] * chord
+    return np.einsum("...d,...d->...", rest, rest)
 
 
 def polyline_deviation(curve: Curve, polyline, parameters=None, samples: int = 4097) -> float:
@@ -191,25 +199,46 @@ def flatten_resolution(degree: int, magnitude: float) -> float:
     return 64.0 * np.finfo(np.float64).eps * (degree + 1 + 48) * magnitude
 
 
+@functools.lru_cache(maxsize=64)
+def _blossom_choices(degree: int) -> np.ndarray:
+    """``(degree, degree + 1)`` booleans: level ``l`` of blossom ``Q_i`` takes ``t1`` where ``l <= i``, else ``t0``."""
+    return np.arange(1, degree + 1)[:, None] <= np.arange(degree + 1)[None, :]
+
+
 def _piece_polygons(coefficients: np.ndarray, starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
     """Control polygons ``(k, n + 1, m)`` of the curve on ``[starts_j, stops_j]``, each reparameterized to [0, 1].
 
     Blossom values ``Q_i = B(t0 [n - i times], t1 [i times])`` from the
     curve's own coefficients (as :meth:`BezierCurve.segment`), so their
-    accuracy does not depend on how often the range was split.
+    accuracy does not depend on how often the range was split. ``Q_0`` and
+    ``Q_n`` are the de Casteljau values ``C(t0)``, ``C(t1)`` bit for bit.
     """
     n = coefficients.shape[0] - 1
-    index = np.arange(n + 1)
     out = np.empty((starts.size, n + 1, coefficients.shape[1]))
+    choices = _blossom_choices(n)
     block = max(1, _PIECE_BLOCK_FLOATS // coefficients.size // (n + 1))
     for first in range(0, starts.size, block):
-        t0, t1 = starts[first : first + block, None], stops[first : first + block, None]
-        work = np.broadcast_to(coefficients, (t0.shape[0], n + 1) + coefficients.shape).copy()
+        t0, t1 = starts[first : first + block, None, None], stops[first : first + block, None, None]
+        # s[j, l - 1, i]: the parameter level l of Q_i uses on piece j, all levels chosen at once.
+        s = np.where(choices, t1, t0)[..., None, None]
+        work = np.broadcast_to(coefficients, (t0.shape[0], n + 1) + coefficients.shape)
         for level in range(1, n + 1):
-            s = np.where(level <= index, t1, t0)[:, :, None, None]
-            work = (1.0 - s) * work[:, :, :-1] + s * work[:, :, 1:]
+            s_level = s[:, level - 1]
+            work = (1.0 - s_level) * work[:, :, :-1] + s_level * work[:, :, 1:]
         out[first : first + block] = work[:, :, 0]
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def _sample_basis(degree: int, samples: int) -> np.ndarray:
+    """Bernstein basis ``(samples + 1, degree + 1)`` at the uniform parameters ``j / samples`` (read-only)."""
+    fractions = np.arange(samples + 1) / samples
+    if degree <= MAX_BERNSTEIN_DEGREE:
+        basis = bernstein(degree, fractions)
+    else:  # the direct formula's binomials overflow: de Casteljau of the unit coefficient vectors
+        basis = de_casteljau_block(np.eye(degree + 1), fractions)
+    basis.setflags(write=False)
+    return basis
 
 
 def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, stops: np.ndarray, samples: int):
@@ -219,27 +248,25 @@ def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, 
     sampled (k,))``: ``magnitude`` sizes the round-off allowance, ``sampled``
     is the samples' largest distance (a lower estimate of the true maximum). A rational piece whose
     denominator is not proven positive gets the bound ``inf``.
+
+    The samples are the pieces' own Bezier polynomials (control polygons
+    ``Q``) at ``u_j = j / samples``: ``f(u_j) = sum_i b_i(u_j) Q_i``, one
+    product with a cached basis matrix for all pieces; the end samples are
+    ``Q_0 = C(t0)`` and ``Q_n = C(t1)`` exactly, so neighbouring chords share
+    their end points.
     """
     n = coefficients.shape[0] - 1
-    fractions = np.arange(samples + 1) / samples
-    t = starts[:, None] + (stops - starts)[:, None] * fractions
-    t[:, -1] = stops  # the chord ends exactly where the next piece starts
-    # Remainder: |f(t) - L(t)| <= h^2 / 8 * max |f''| for the polyline L through the samples, with
-    # h the widest sample step in the piece's own parameter and max |f''| <= n (n - 1) max_i |Delta^2 Q_i|.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        step = np.max(np.diff(t, axis=1), axis=1) / (stops - starts)
-    remainder = np.where(np.isfinite(step), step, 1.0) ** 2 / 8.0 * n * (n - 1)
-    values = np.empty(t.shape + (coefficients.shape[1],))
-    flat_t = t.reshape(-1)
-    flat_values = values.reshape(-1, coefficients.shape[1])
-    block = max(64, _PIECE_BLOCK_FLOATS // coefficients.size)
-    for first in range(0, flat_t.size, block):
-        flat_values[first : first + block] = de_casteljau_block(coefficients, flat_t[first : first + block])
-    polygons = _piece_polygons(coefficients, starts, stops) if n >= 2 else None
+    # Remainder: |f(u) - L(u)| <= h^2 / 8 * max |f''| for the polyline L through the samples, with
+    # h = 1 / samples the sample step in the piece's own parameter and max |f''| <= n (n - 1) max_i |Delta^2 Q_i|.
+    remainder = n * (n - 1) / (8.0 * samples * samples)
+    whole = starts.size == 1 and starts[0] == 0.0 and stops[0] == 1.0
+    polygons = coefficients[None] if whole else _piece_polygons(coefficients, starts, stops)
+    values = np.matmul(_sample_basis(n, samples), polygons)
+    values[:, 0], values[:, -1] = polygons[:, 0], polygons[:, -1]
     if not rational:
         points = values
         reach = 0.0
-        if polygons is not None:
+        if n >= 2:
             reach = remainder * np.max(np.linalg.norm(np.diff(polygons, n=2, axis=1), axis=2), axis=1)
         magnitude = np.max(np.abs(points), axis=(1, 2))
         sampled = _sampled_distance(points)
@@ -255,7 +282,7 @@ def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, 
     start = points[:, :1]
     radius = np.max(np.linalg.norm(points - start, axis=2), axis=1)
     reach_a = reach_w = np.zeros(starts.size)
-    if polygons is not None:
+    if n >= 2:
         relative = polygons[..., :-1] - polygons[..., -1:] * start
         reach_a = remainder * np.max(np.linalg.norm(np.diff(relative, n=2, axis=1), axis=2), axis=1)
         reach_w = remainder * np.max(np.abs(np.diff(polygons[..., -1], n=2, axis=1)), axis=1)
@@ -272,7 +299,7 @@ def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, 
 
 def _sampled_distance(points: np.ndarray) -> np.ndarray:
     """``max_j dist(points_j, segment points_0 points_last)`` for ``points (k, s, d)`` -> ``(k,)``."""
-    return np.max(_segment_distances(points, points[:, :1], points[:, -1:]), axis=1)
+    return np.sqrt(np.max(_squared_segment_distances(points, points[:, :1], points[:, -1:]), axis=1))
 
 
 def chord_distance_bound(curve: BezierCurve, samples: int = _PIECE_SAMPLES) -> float:
@@ -330,7 +357,9 @@ def _density(points: np.ndarray, tolerance: float) -> np.ndarray:
     middle = _segment_distances(points[:, 1::2], points[:, 0:-1:2], points[:, 2::2])
     with np.errstate(invalid="ignore", over="ignore"):
         need = np.sqrt(middle / (_TARGET_SHARE * tolerance))
-    need = np.where(np.isfinite(need), need, np.nanmax(np.where(np.isfinite(need), need, 0.0)) + 1.0)
+    finite = np.isfinite(need)
+    if not finite.all():
+        need = np.where(finite, need, np.max(need, where=finite, initial=0.0) + 1.0)
     total = np.sum(need, axis=1)
     need += (0.01 * total + (total == 0))[:, None] / cells
     cumulative = np.concatenate([np.zeros((need.shape[0], 1)), np.cumsum(need, axis=1)], axis=1)
@@ -361,9 +390,11 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
     coefficients[:, : curve.dimension] *= scale
     message_tolerance, tolerance = tolerance, tolerance * scale
 
+    resolution = flatten_resolution(degree, 1.0)  # times a magnitude: the allowance for that magnitude
+
     def test(starts, stops, samples):
         bounds, points, size, sampled = _chord_bounds(coefficients, rational, starts, stops, samples)
-        limit = tolerance - flatten_resolution(degree, size)
+        limit = tolerance - resolution * size
         for _ in range(_SHARPER_LOOKS):
             # Where the samples pass but the remainder term fails, 4x the samples cut that term 16x.
             samples *= 4
@@ -372,7 +403,7 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
                 break
             sharper = _chord_bounds(coefficients, rational, starts[closer], stops[closer], samples)
             bounds[closer] = np.minimum(bounds[closer], sharper[0])
-            limit[closer] = np.minimum(limit[closer], tolerance - flatten_resolution(degree, sharper[2]))
+            limit[closer] = np.minimum(limit[closer], tolerance - resolution * sharper[2])
         return bounds <= limit, bounds, points
 
     accepted_starts, accepted_stops, accepted_ends = [], [], []
@@ -390,7 +421,7 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
     grid = np.linspace(0.0, 1.0, _DENSITY_CELLS + 1)
     while lo.size:
         total = need[:, -1]
-        counts = np.clip(np.ceil(np.nan_to_num(total, nan=2.0)), 2, MAX_FLATTEN_SEGMENTS + 1).astype(np.int64)
+        counts = np.clip(np.ceil(np.where(np.isnan(total), 2.0, total)), 2, MAX_FLATTEN_SEGMENTS + 1).astype(np.int64)
         emitted = sum(part.size for part in accepted_starts)
         if emitted + int(counts.sum()) > MAX_FLATTEN_SEGMENTS:
             raise GeometryError(
@@ -407,7 +438,7 @@ def _flatten_bezier(curve: BezierCurve, tolerance) -> tuple[np.ndarray, np.ndarr
         fraction -= 2.0 * owner
         child_lo = np.where(rank == 0, lo[owner], lo[owner] + (hi - lo)[owner] * fraction)
         last = np.append(owner[1:] != owner[:-1], True)
-        child_hi = np.where(last, hi[owner], np.roll(child_lo, -1))
+        child_hi = np.where(last, hi[owner], np.concatenate((child_lo[1:], child_lo[:1])))
         keep = child_hi > child_lo  # float64 may merge split points of a tiny piece
         owner, level, child_lo, child_hi = owner[keep], level[keep], child_lo[keep], child_hi[keep]
         flat, bounds, points = test(child_lo, child_hi, _PIECE_SAMPLES)
