@@ -77,3 +77,20 @@ def test_unknown_workload_name_is_refused_with_the_valid_names():
     )
     assert completed.returncode == 2
     assert "no_such_workload" in completed.stderr and "bezier" in completed.stderr
+
+
+def test_host_frame_cost_measures_a_frame_and_restores_moderngl(gl_context):
+    """benchmarks/host_frame_cost.py: one small scene through measure(); the GPU-work stubs are gone after
+    it (a later draw renders again)."""
+    import moderngl
+
+    from benchmarks.host_frame_cost import _gpu_work_stubbed, _hair_scene, measure
+
+    originals = (moderngl.VertexArray.render, moderngl.ComputeShader.run, moderngl.Query.__dict__["primitives"])
+    with _gpu_work_stubbed():
+        assert moderngl.VertexArray.render is not originals[0]
+    assert (moderngl.VertexArray.render, moderngl.ComputeShader.run,
+            moderngl.Query.__dict__["primitives"]) == originals
+    result = measure(_hair_scene(50), "tessellation", (64, 48), 2, per_net=False)
+    assert result["host"] > 0 and result["stubbed"] > 0 and result["wall"] >= result["host"]
+    assert result["drawn"].startswith(tuple("123456789"))  # "N segments, ...": the real frames drew
