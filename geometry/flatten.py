@@ -267,7 +267,7 @@ def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, 
         points = values
         reach = 0.0
         if n >= 2:
-            reach = remainder * np.max(np.linalg.norm(np.diff(polygons, n=2, axis=1), axis=2), axis=1)
+            reach = remainder * _largest_norms(np.diff(polygons, n=2, axis=1))
         magnitude = np.max(np.abs(points), axis=(1, 2))
         sampled = _sampled_distance(points)
         return sampled + reach, points, magnitude, sampled
@@ -280,11 +280,11 @@ def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, 
     lowest = np.min(weights, axis=1)
     points = values[..., :-1] / np.where(weights > 0, weights, 1.0)[..., None]
     start = points[:, :1]
-    radius = np.max(np.linalg.norm(points - start, axis=2), axis=1)
+    radius = _largest_norms(points - start)
     reach_a = reach_w = np.zeros(starts.size)
     if n >= 2:
         relative = polygons[..., :-1] - polygons[..., -1:] * start
-        reach_a = remainder * np.max(np.linalg.norm(np.diff(relative, n=2, axis=1), axis=2), axis=1)
+        reach_a = remainder * _largest_norms(np.diff(relative, n=2, axis=1))
         reach_w = remainder * np.max(np.abs(np.diff(polygons[..., -1], n=2, axis=1)), axis=1)
     margin = lowest - reach_w
     sampled = _sampled_distance(points)
@@ -295,6 +295,11 @@ def _chord_bounds(coefficients: np.ndarray, rational: bool, starts: np.ndarray, 
             np.max(np.abs(values[..., :-1]), axis=(1, 2)) / np.where(lowest > 0, lowest, np.inf),
         )
     return bounds, points, magnitude, sampled
+
+
+def _largest_norms(vectors: np.ndarray) -> np.ndarray:
+    """``max_j |vectors_(k, j)|`` for ``vectors (k, s, d)`` -> ``(k,)``, one square root per row."""
+    return np.sqrt(np.max(np.add.reduce(vectors * vectors, axis=2), axis=1))
 
 
 def _sampled_distance(points: np.ndarray) -> np.ndarray:
