@@ -85,6 +85,13 @@ def _is_gl(key) -> bool:
     return "moderngl" in filename or "glcontext" in filename or "mgl." in name
 
 
+def _zero_pixels(framebuffer, viewport=None, components=3, attachment=0, alignment=1, dtype="f1", **_):
+    """A stand-in for ``Framebuffer.read``: zero bytes of the size it would return."""
+    width, height = (viewport[2], viewport[3]) if viewport is not None else framebuffer.size
+    row = width * components * int(dtype[1:])
+    return bytes((row + alignment - 1) // alignment * alignment * height)
+
+
 @contextlib.contextmanager
 def _gpu_work_stubbed():
     """moderngl's draws, dispatches, blits, read-backs and query reads turned into no-ops: what a frame
@@ -96,6 +103,7 @@ def _gpu_work_stubbed():
              (moderngl.ComputeShader, "run", lambda self, *a, **k: None),
              (moderngl.Context, "copy_framebuffer", lambda self, *a, **k: None),
              (moderngl.Framebuffer, "read_into", lambda self, *a, **k: None),
+             (moderngl.Framebuffer, "read", _zero_pixels),
              (moderngl.Query, "primitives", property(lambda self: 0))]
     saved = [(cls, name, cls.__dict__[name]) for cls, name, _ in stubs]
     try:

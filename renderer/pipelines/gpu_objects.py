@@ -27,6 +27,7 @@ exists.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -107,7 +108,6 @@ def _max_difference_norm(nets: np.ndarray, orders: tuple[int, int]) -> float:
     return float(np.sqrt(np.einsum("...c,...c->...", differences, differences)).max())
 
 
-
 def _largest_spectral_norm(matrices: np.ndarray) -> float:
     """``max ||M||_2`` over stacked ``(k, 2, c)`` matrices, in closed form: the square root of the larger
     eigenvalue of the 2 x 2 ``M M^T = [[a, b], [b, d]]``, ``(a + d) / 2 + sqrt(((a - d) / 2)^2 + b^2)``."""
@@ -115,6 +115,7 @@ def _largest_spectral_norm(matrices: np.ndarray) -> float:
     d = np.einsum("kc,kc->k", matrices[:, 1], matrices[:, 1])
     b = np.einsum("kc,kc->k", matrices[:, 0], matrices[:, 1])
     return float(np.sqrt(0.5 * (a + d) + np.hypot(0.5 * (a - d), b)).max())
+
 
 @dataclass(frozen=True)
 class NetExtent:
@@ -146,6 +147,12 @@ class NetExtent:
     diameter: float  # largest diagonal of one net's control-point box
     patches: bool
 
+    @functools.cached_property
+    def corners(self) -> np.ndarray:
+        """The 8 corners of :attr:`box` as homogeneous rows ``(8, 4)``."""
+        corners = np.array(list(itertools.product(*self.box.T)))
+        return np.concatenate([corners, np.ones((8, 1))], axis=1)
+
     @classmethod
     def of(cls, groups: list[np.ndarray], patches: bool) -> "NetExtent | None":
         """The extent of homogeneous nets grouped by shape (``(k, m + 1, n + 1, 4)`` each); ``None`` without
@@ -172,8 +179,7 @@ class NetExtent:
     def count_bound(self, mvp: np.ndarray, viewport, tolerance_px: float) -> float | None:
         """An upper bound of every finite :func:`screen_counts` value of the nets, or ``None`` when part of
         the control-point box is behind the eye (then only the per-net bound can tell)."""
-        corners = np.array(list(itertools.product(*self.box.T)))
-        clip = np.concatenate([corners, np.ones((8, 1))], axis=1) @ mvp.T
+        clip = self.corners @ mvp.T
         w = clip[:, 3]
         # The GPU's visibility test per point is w > 1e-6 max(1, |clip.xyz|); over the box w is smallest
         # and |clip.xyz| largest at corners, so this passes for every point of the box.
@@ -188,7 +194,7 @@ class NetExtent:
         matrices = rows[None] - centres[:, :, None] * g[None, None, :]  # L_c at the box corners
         columns = 4 if self.rational else 3  # polynomial nets: D q has no weight component
         norm_l = _largest_spectral_norm(matrices[..., :columns])
-        norm_h = _largest_spectral_norm(matrices[..., :3])
+        norm_h = _largest_spectral_norm(matrices[..., :3]) if self.rational else norm_l
         norm_g = float(np.linalg.norm(g[:columns]))
         w_box = float(w.min())
         w_min = w_box * self.weight_min
@@ -205,6 +211,7 @@ class NetExtent:
         else:
             bound = m_uu / 8.0
         return math.sqrt(bound / tolerance_px)
+
 
 def curve_bend_bounds(segments) -> np.ndarray:
     """``M`` per Bezier segment (see the module docstring), object units per parameter^2."""
