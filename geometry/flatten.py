@@ -39,7 +39,7 @@ import math
 import numpy as np
 
 from ._validate import GeometryError, as_float_array, as_int, as_points, positive_scalar
-from .bernstein import MAX_BERNSTEIN_DEGREE, bernstein, bernstein_min_abs, de_casteljau_block
+from .bernstein import bernstein_min_abs
 from .bezier import BezierCurve
 from .curve import Curve
 
@@ -231,12 +231,19 @@ def _piece_polygons(coefficients: np.ndarray, starts: np.ndarray, stops: np.ndar
 
 @functools.lru_cache(maxsize=64)
 def _sample_basis(degree: int, samples: int) -> np.ndarray:
-    """Bernstein basis ``(samples + 1, degree + 1)`` at the uniform parameters ``j / samples`` (read-only)."""
-    fractions = np.arange(samples + 1) / samples
-    if degree <= MAX_BERNSTEIN_DEGREE:
-        basis = bernstein(degree, fractions)
-    else:  # the direct formula's binomials overflow: de Casteljau of the unit coefficient vectors
-        basis = de_casteljau_block(np.eye(degree + 1), fractions)
+    """Bernstein basis ``(samples + 1, degree + 1)`` at the uniform parameters ``u_j = j / samples`` (read-only).
+
+    By the degree-raising recurrence ``b_i^(k+1) = (1 - u) b_i^k + u b_(i-1)^k``
+    from ``b_0^0 = 1``: convex combinations only, so no binomial overflows at
+    any degree, in ``O(degree)`` rows of work space.
+    """
+    u = (np.arange(samples + 1) / samples)[:, None]
+    basis = np.ones((samples + 1, 1))
+    for _ in range(degree):
+        raised = np.zeros((samples + 1, basis.shape[1] + 1))
+        raised[:, :-1] = (1.0 - u) * basis
+        raised[:, 1:] += u * basis
+        basis = raised
     basis.setflags(write=False)
     return basis
 

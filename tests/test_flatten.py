@@ -92,6 +92,22 @@ def test_flatten_property(degree, dimension, seed, weights, tolerance):
     assert polyline_deviation(curve, polyline, t, samples=4097) <= tolerance
 
 
+@settings(max_examples=30, deadline=None)
+@given(
+    degree=st.integers(0, 9),
+    dimension=st.integers(1, 3),
+    seed=st.integers(0, 2**31),
+    weights=st.sampled_from(["none", "positive", "mixed"]),
+    tolerance=st.sampled_from([3e-2, 1e-3, 1e-5]),
+)
+def test_flatten_vertices_are_the_curves_own_points_bit_for_bit(degree, dimension, seed, weights, tolerance):
+    """The vertices are ``evaluate`` (de Casteljau) at the returned parameters, so neighbouring pieces and
+    ``split`` agree to the last bit, whatever the piece samples between them are computed with."""
+    curve = random_curve(degree, dimension, seed, weights)
+    t = curve.flatten_parameters(tolerance)
+    np.testing.assert_array_equal(curve.flatten(tolerance), curve.evaluate(t))
+
+
 @pytest.mark.parametrize("name", ["cusp", "loop", "collinear overshoot", "w1 = -0.9", "quarter circle"])
 @pytest.mark.parametrize("tolerance", [1e-2, 1e-3])
 def test_every_polyline_point_is_near_the_curve(name, tolerance):
