@@ -221,10 +221,10 @@ def _piece_polygons(coefficients: np.ndarray, starts: np.ndarray, stops: np.ndar
         t0, t1 = starts[first : first + block, None, None], stops[first : first + block, None, None]
         # s[j, l - 1, i]: the parameter level l of Q_i uses on piece j, all levels chosen at once.
         s = np.where(choices, t1, t0)[..., None, None]
+        complement = 1.0 - s
         work = np.broadcast_to(coefficients, (t0.shape[0], n + 1) + coefficients.shape)
-        for level in range(1, n + 1):
-            s_level = s[:, level - 1]
-            work = (1.0 - s_level) * work[:, :, :-1] + s_level * work[:, :, 1:]
+        for level in range(n):
+            work = complement[:, level] * work[:, :, :-1] + s[:, level] * work[:, :, 1:]
         out[first : first + block] = work[:, :, 0]
     return out
 
