@@ -191,7 +191,8 @@ def flatten_resolution(degree: int, magnitude: float) -> float:
     """Round-off allowance of the flatness test for coordinates of size ``magnitude``.
 
     A piece's control polygon (``n`` levels of blossoming), its samples
-    (``n`` de Casteljau levels) and their distances to the chord each lose
+    (``n + 1`` polygon points weighted by a basis of ``n`` convex levels) and
+    their distances to the chord each lose
     about an ulp of ``magnitude`` per step; ``64 eps (n + 1 + 48) * magnitude``
     is a wide margin over that sum, and twice it is the smallest tolerance
     :meth:`BezierCurve.flatten` accepts.
