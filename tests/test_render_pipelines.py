@@ -51,6 +51,31 @@ def test_pipelines_draw_the_same_image(ctx, name):
     assert drawn > 0.02
 
 
+
+def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
+    """The compute pipeline's per-segment counts come from the control stage's own GLSL
+    (render/curve_counts.comp): at one camera, without a sub-domain split (hair: short spans), both
+    pipelines draw the same segments; and the kernel's counts are the CPU mirror's,
+    gpu_objects.screen_counts, to float32 rounding (one group of cubic spans, in table order)."""
+    from renderer.pipelines.base import FrameState
+    from renderer.pipelines.gpu_objects import screen_counts
+
+    segments = {}
+    for pipeline in ("tessellation", "compute"):
+        with OffscreenRenderer(EQUIVALENCE_SCENES["hair"](), 200, 160, samples=1, pipeline=pipeline, ctx=ctx) as off:
+            off.render()
+            segments[pipeline] = off.renderer.stats.segments
+            if pipeline == "compute":
+                item = next(item for item in off.renderer._items if item.curves is not None)
+                frame = FrameState(off.camera(), (200, 160), (200, 160), (0, 0), off.scene.lights, 1.0, None)
+                gpu = item.curves._screen_counts(frame, 1.0)
+                (nets,) = item.curves.primitives.groups
+                cpu = np.maximum(np.ceil(screen_counts(nets, frame.model_view_projection(item.obj), (200, 160),
+                                                       1.0, False)), 1.0)
+                assert gpu.shape == cpu.shape and np.abs(gpu - cpu).max() <= 1.0
+                assert np.mean(gpu == cpu) > 0.99
+    assert segments["tessellation"] == segments["compute"] > 0
+
 # -- silhouette against the CPU reference ------------------------------------------------------------------
 
 def test_teapot_silhouette_matches_projected_cpu_surface(ctx):

@@ -1,11 +1,12 @@
 """The ``"compute"`` pipeline: compute shaders write vertex and index buffers, then an ordinary draw.
 
-For drivers without tessellation shaders. The CPU plans the density (how
-many segments each Bezier segment or patch edge gets: for curve segments
-the count the tessellation pipeline's control stage would choose, Wang's
-bound on the projected net (:func:`gpu_objects.screen_counts`),
+For drivers without tessellation shaders. The density is planned first
+(how many segments each Bezier segment or patch edge gets: for curve
+segments the count the tessellation pipeline's control stage chooses,
+Wang's bound on the projected net, computed by that stage's GLSL in
+``render/curve_counts.comp`` and summed into a plan on the CPU;
 :meth:`geometry.PatchSet.segment_counts` for patches, which unifies counts
-across shared edges so the mesh is crack-free), a compute shader evaluates
+across shared edges so the mesh is crack-free), then a compute shader evaluates
 every vertex from the control points in the storage buffers
 (``render/mesh_curves.comp``, ``render/mesh_patches.comp``,
 ``render/mesh_parametric.comp``) and writes the lines/triangles, and the
@@ -29,8 +30,8 @@ import geometry
 import shaders
 
 from .base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
-                   set_uniforms)
-from .gpu_objects import GpuPrimitives, _write, parametric_segments, parametric_source
+                   mat4, set_uniforms)
+from .gpu_objects import LEVELS_SCREEN, GpuPrimitives, _write, parametric_segments, parametric_source
 
 WORK_GROUP = 64
 #: Largest work-group count in x (GL guarantees 65535); larger dispatches use rows of these.
@@ -96,6 +97,7 @@ class _KernelMesh(PlannedDrawable):
 
 class ComputeCurves(_KernelMesh, CurveDrawable):
     def __init__(self, pipeline: ComputePipeline, obj):
+        self.counts: moderngl.Buffer | None = None  # render/curve_counts.comp's output
         super().__init__(pipeline, LineBatch(pipeline.ctx, pipeline.programs.lines), obj)
 
     def updated(self, obj) -> "ComputeCurves":
@@ -118,11 +120,10 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
         if density.level is not None:
             counts = np.full(self.primitives.count, density.level, dtype=np.int64)
         else:
-            # The counts the tessellation pipeline's control stage would choose (screen-space Wang bound),
-            # so both pipelines sample the same parameters; where it has none (behind the eye, weights
-            # <= 0), the object-space bound at the object tolerance.
-            counts = self.primitives.primitive_screen_counts(frame.model_view_projection(self.obj), frame.viewport,
-                                                             density.tolerance_px(frame, self.obj))
+            # The counts the tessellation pipeline's control stage chooses (screen-space Wang bound, the same
+            # GLSL on the GPU), so both pipelines sample the same parameters; where it has none (behind the
+            # eye), the object-space bound at the object tolerance.
+            counts = self._screen_counts(frame, density.tolerance_px(frame, self.obj))
             fallback = np.ceil(np.sqrt(np.maximum(self.primitives.bounds, 0.0) / (8.0 * density.tolerance)))
             counts = np.where(np.isfinite(counts), np.ceil(counts), fallback)
             counts = np.clip(counts, 1, MAX_SEGMENTS).astype(np.int64)
@@ -132,11 +133,34 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
         self._fill(vertices, int(2 * counts.sum()), {"u_segment_count": self.primitives.count, "u_vertex_count": vertices},
                    np.stack([first_vertex, counts, first_line, self.primitives.curve_of_piece], axis=1))
 
+    def _screen_counts(self, frame: FrameState, tolerance_px: float) -> np.ndarray:
+        """Per-segment screen-space counts from ``render/curve_counts.comp`` (NaN behind the eye): on the
+        GPU, since on the CPU (:func:`gpu_objects.screen_counts`) 700,000 hair spans take seconds."""
+        count = self.primitives.count
+        if self.counts is None or self.counts.size < 4 * count:
+            if self.counts is not None:
+                self.counts.release()
+            self.counts = self.ctx.buffer(reserve=4 * count)
+        kernel = self.pipeline.kernel("render/curve_counts.comp", defines=self.primitives.curve_defines())
+        self.primitives.bind()
+        self.counts.bind_to_storage_buffer(4)
+        set_uniforms(kernel, {**frame.common_uniforms(), "u_model": mat4(self.obj.transform.matrix()),
+                              "u_level_mode": LEVELS_SCREEN, "u_tolerance_px": float(tolerance_px),
+                              "u_segment_count": count})
+        dispatch(self.ctx, kernel, count)
+        counts = np.frombuffer(self.counts.read(size=4 * count), dtype=np.float32).astype(np.float64)
+        return np.where(counts < 0.0, np.nan, counts)
+
     def draw(self, frame: FrameState, uniforms: dict) -> None:
         if self.parametric is None and self.primitives.count == 0:
             return
         self.refresh(frame)
         self.batch.draw(uniforms)
+
+    def release(self) -> None:
+        super().release()
+        if self.counts is not None:
+            self.counts.release()
 
 
 class ComputeSurface(_KernelMesh, SurfaceDrawable):

@@ -11,9 +11,10 @@ Sub-domain splits: the tessellation pipeline must know, before it draws,
 how many segments the densest primitive will ask for, to split the draw into
 ``S`` sub-domains that keep every level under the driver's safe cap.
 :func:`screen_counts` computes on the CPU exactly the bound the GPU's
-control stage computes (the projected, rational net of each primitive).
-The compute and cpu pipelines use the same counts, so all three sample the
-same parameters. That exact bound costs a few microseconds per net, which
+control stage computes (the projected, rational net of each primitive);
+the compute pipeline runs that control stage's own GLSL in a kernel
+(``render/curve_counts.comp``) and the cpu pipeline uses
+:func:`screen_counts` for its hair, so all three sample the same parameters. That exact bound costs a few microseconds per net, which
 for 100,000 hair strands (700,000 nets) would be seconds per frame; so the
 tessellation pipeline first asks :class:`NetExtent` for one bound over all
 of an object's nets, from maxima gathered once when the object is packed,
@@ -43,6 +44,8 @@ from ..tessellation_levels import segment_count
 
 #: Storage binding of the per-segment curve index (hair colour variation).
 SEGMENT_CURVE_BINDING = 5
+#: ``u_level_mode`` values of ``lib/tess_uniforms.glsl``: fixed levels, levels from a pixel tolerance.
+LEVELS_FIXED, LEVELS_SCREEN = 0, 2
 #: Parameters where bend bounds are estimated by sampling (segments without a closed-form bound).
 SAMPLES = np.linspace(0.0, 1.0, 257)
 
@@ -249,7 +252,6 @@ class GpuPrimitives:
         self.curve_of_piece = np.zeros(0, dtype=np.int32)
         self.is_patches = False
         self.groups: list[np.ndarray] = []
-        self.group_rows: list[np.ndarray] = []
         self.extent: NetExtent | None = None
 
     def curve_defines(self) -> dict[str, int]:
@@ -317,21 +319,12 @@ class GpuPrimitives:
         table, points = packed.table, packed.control_points.astype(np.float64)
         shapes = table[:, 1:3] + 1 if self.is_patches else np.stack([table[:, 1] + 1, np.ones(len(table), int)], 1)
         self.groups = []
-        self.group_rows = []
         for shape in np.unique(shapes, axis=0):
             rows = np.nonzero(np.all(shapes == shape, axis=1))[0]
             size = int(shape[0] * shape[1])
             index = table[rows, 0][:, None] + np.arange(size)[None, :]
             self.groups.append(points[index].reshape(len(rows), int(shape[0]), int(shape[1]), 4))
-            self.group_rows.append(rows)
         self.extent = NetExtent.of(self.groups, self.is_patches)
-
-    def primitive_screen_counts(self, mvp: np.ndarray, viewport, tolerance_px: float) -> np.ndarray:
-        """:func:`screen_counts` of every primitive, in table order (NaN where the GPU uses its cap)."""
-        counts = np.full(self.count, np.nan)
-        for nets, rows in zip(self.groups, self.group_rows):
-            counts[rows] = screen_counts(nets, mvp, viewport, tolerance_px, self.is_patches)
-        return counts
 
     def screen_subdivisions(self, mvp: np.ndarray, viewport, tolerance_px: float, cap: int) -> int:
         """``S = ceil(N_max / cap)``, the sub-domains per direction that keep the densest primitive's level

@@ -32,9 +32,7 @@ import moderngl
 
 from ..tessellation_levels import subdivisions_for
 from .base import CurveDrawable, FrameState, Pipeline, SurfaceDrawable, set_uniforms
-from .gpu_objects import GpuPrimitives, parametric_segments, parametric_source
-
-LEVELS_FIXED, LEVELS_SCREEN = 0, 2
+from .gpu_objects import LEVELS_FIXED, LEVELS_SCREEN, GpuPrimitives, parametric_segments, parametric_source
 
 
 class TessellationPipeline(Pipeline):

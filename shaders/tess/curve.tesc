@@ -14,6 +14,7 @@
 #include "lib/buffers.glsl"
 #include "lib/tess_levels.glsl"
 #include "lib/tess_uniforms.glsl"
+#include "lib/curve_levels.glsl"
 
 layout(vertices = 1) out;
 
@@ -33,17 +34,7 @@ void main() {
         gl_TessLevelOuter[1] = clamp(fixed_count(v_subdomain[0]), 1.0, u_max_level);
         return;
     }
-    CurveSegment segment = curve_segment(v_primitive[0]);
     bool visible = true;
-    vec4 net[CURVEPATCH_TESS_NET_POINTS];
-    for (int i = 0; i <= segment.degree; ++i) {
-        net[i] = level_net_homogeneous(vec4(control_points[segment.first_point + i]), segment.rational, visible);
-    }
-    if (!visible) {
-        gl_TessLevelOuter[1] = u_max_level;
-        return;
-    }
-    bool rational = segment.rational || u_level_mode == CURVEPATCH_LEVELS_SCREEN;
-    BendBounds bounds = second_derivative_bounds(net, segment.degree, 0, rational);
-    gl_TessLevelOuter[1] = subdomain_level(segment_count(bounds.uu / 8.0, level_tolerance()));
+    float count = curve_segment_count(v_primitive[0], visible);
+    gl_TessLevelOuter[1] = visible ? subdomain_level(count) : u_max_level;
 }
