@@ -16,7 +16,9 @@ upper bounds. A second set of frames runs with moderngl's draws, dispatches,
 blits, read-backs and query reads stubbed out (:func:`_gpu_work_stubbed`):
 their wall time is the host's work alone, without the profiler (but also
 without the driver's own CPU cost per draw call, microseconds on a real
-GPU); the fps ceiling column is 1000 / that. The "per-net split" rows force the tessellation pipeline's
+GPU); the fps ceiling column is 1000 / that. The last column is one frame
+whose CPU-planned meshes (compute and cpu pipelines) are all re-planned, as
+when the view comes closer than their margin. The "per-net split" rows force the tessellation pipeline's
 sub-domain decision through the per-net bound (what it did before
 :class:`renderer.pipelines.gpu_objects.NetExtent`), for comparison.
 
@@ -115,6 +117,22 @@ def _gpu_work_stubbed():
             setattr(cls, name, original)
 
 
+def _replan_seconds(offscreen, camera) -> float | None:
+    """Wall seconds of one frame whose CPU-planned meshes (compute and cpu pipelines) are all re-planned, as
+    when the view comes closer than their margin; ``None`` for the tessellation pipeline (nothing planned)."""
+    from renderer.pipelines.base import PlannedDrawable
+
+    planned = [drawable for item in offscreen.renderer._items for drawable in (item.curves, item.surface)
+               if isinstance(drawable, PlannedDrawable)]
+    if not planned:
+        return None
+    for drawable in planned:
+        drawable.built = None
+    start = time.perf_counter()
+    offscreen.render(camera)
+    return time.perf_counter() - start
+
+
 def measure(scene, pipeline: str, size: tuple[int, int], frames: int, per_net: bool) -> dict:
     """Median frame wall time, host time and GL time (seconds) over ``frames`` orbiting frames."""
     from geometry import Quaternion
@@ -145,6 +163,7 @@ def measure(scene, pipeline: str, size: tuple[int, int], frames: int, per_net: b
                 hosts.append(host)
                 gls.append(wall - host)
             drawn = offscreen.last_stats.summary()
+            replan = _replan_seconds(offscreen, camera)
             stubbed = []
             with _gpu_work_stubbed():
                 for _ in range(frames):
@@ -155,7 +174,7 @@ def measure(scene, pipeline: str, size: tuple[int, int], frames: int, per_net: b
     finally:
         GpuPrimitives.screen_subdivisions = original
     return {"wall": statistics.median(walls), "host": statistics.median(hosts), "gl": statistics.median(gls),
-            "stubbed": statistics.median(stubbed), "drawn": drawn}
+            "stubbed": statistics.median(stubbed), "drawn": drawn, "replan": replan}
 
 
 def main(argv=None) -> int:
@@ -171,8 +190,8 @@ def main(argv=None) -> int:
     print(f"host cost per frame, {width}x{height}, 1 sample, camera orbiting 2 degrees a frame; median of "
           f"{args.frames} frames; GL: {renderer}; {platform.machine()} with {os.cpu_count()} cores\n")
     print("| scene | pipeline | drawn | host ms, GPU work stubbed | host ms, profiled | 60 fps budget ms "
-          "| host-bound fps ceiling | in GL calls ms (this GL) | frame ms (this GL) |")
-    print("|---|---|---|---:|---:|---:|---:|---:|---:|", flush=True)
+          "| host-bound fps ceiling | in GL calls ms (this GL) | frame ms (this GL) | re-planned frame ms (this GL) |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|", flush=True)
     with tempfile.TemporaryDirectory() as directory:
         scenes = [("1,024 patches (one patch set: 32 teapots)", lambda: _patch_scene(Path(directory))),
                   ("1,024 patches as 32 objects (one per teapot)", _teapot_objects),
@@ -186,8 +205,9 @@ def main(argv=None) -> int:
                     name = pipeline + (", per-net split (before)" if per_net else "")
                     # Rows print as they finish, so a run stopped by a timeout keeps what it measured.
                     stubbed_ms = r["stubbed"] * 1e3
+                    replan = "-" if r["replan"] is None else f"{r['replan'] * 1e3:.0f}"
                     print(f"| {label} | {name} | {r['drawn']} | {stubbed_ms:.2f} | {host_ms:.2f} | {BUDGET_MS:.1f} | "
-                          f"{1e3 / stubbed_ms:.0f} | {r['gl'] * 1e3:.0f} | {r['wall'] * 1e3:.0f} |", flush=True)
+                          f"{1e3 / stubbed_ms:.0f} | {r['gl'] * 1e3:.0f} | {r['wall'] * 1e3:.0f} | {replan} |", flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"\n_load average at the end: {load:.1f}_")
     return 0
