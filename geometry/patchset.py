@@ -35,7 +35,8 @@ from .bernstein import de_casteljau
 from .files import write_atomic
 from .mesh import Mesh, read_bytes
 from .patch import BezierPatch
-from .tessellate import EDGES, edge_coefficients, grid_triangles, patch_segment_counts, resolution, tessellation_levels
+from .tessellate import (EDGES, counts_from_numerators, edge_coefficients, grid_triangles, patch_count_numerators, resolution,
+                         tessellation_levels)
 
 #: Parameter samples per edge for the continuity report and the pairing of candidate edges.
 _EDGE_SAMPLES = 17
@@ -124,6 +125,8 @@ class PatchSet:
         self._vertices: np.ndarray | None = None
         self._indices: np.ndarray | None = None
         self._shared: list[SharedEdge] | None = None
+        self._count_numerators: np.ndarray | None = None  # (P, 2), tolerance-independent
+        self._direction_roots: np.ndarray | None = None  # (2 P,), unify_counts' chains
 
     # -- construction and files ---------------------------------------------------------------
     @classmethod
@@ -409,7 +412,10 @@ class PatchSet:
         if tolerance is None:
             counts = np.tile(np.array([nu, nv], dtype=np.int64), (len(self), 1))
         else:
-            counts = np.array([patch_segment_counts(p, tolerance) for p in self._patches], dtype=np.int64)
+            # The bounds do not depend on the tolerance: computed once, re-plans are one vectorized step.
+            if self._count_numerators is None:
+                self._count_numerators = np.array([patch_count_numerators(p) for p in self._patches])
+            counts = counts_from_numerators(self._count_numerators, tolerance)
         return self.unify_counts(counts)
 
     def unify_counts(self, counts) -> np.ndarray:
@@ -421,23 +427,30 @@ class PatchSet:
         largest count among its members. No count decreases.
         """
         counts = self._check_counts(counts)
-        parent = list(range(2 * len(self)))
-
-        def find(x: int) -> int:
-            while parent[x] != x:
-                parent[x] = parent[parent[x]]
-                x = parent[x]
-            return x
-
-        for shared in self.shared_edges():
-            ra, rb = find(_slot(shared.patch_a, shared.edge_a)), find(_slot(shared.patch_b, shared.edge_b))
-            if ra != rb:
-                parent[ra] = rb
+        roots = self._chains()
         flat = counts.reshape(-1)
-        roots = np.array([find(k) for k in range(flat.size)])
         largest = np.zeros(flat.size, dtype=np.int64)
         np.maximum.at(largest, roots, flat)
         return largest[roots].reshape(-1, 2)
+
+    def _chains(self) -> np.ndarray:
+        """The union-find root of each of the ``2 P`` patch directions (slot ``2 k`` + 0 for u, 1 for v),
+        computed once: the shared edges never change."""
+        if self._direction_roots is None:
+            parent = list(range(2 * len(self)))
+
+            def find(x: int) -> int:
+                while parent[x] != x:
+                    parent[x] = parent[parent[x]]
+                    x = parent[x]
+                return x
+
+            for shared in self.shared_edges():
+                ra, rb = find(_slot(shared.patch_a, shared.edge_a)), find(_slot(shared.patch_b, shared.edge_b))
+                if ra != rb:
+                    parent[ra] = rb
+            self._direction_roots = np.array([find(k) for k in range(2 * len(self))], dtype=np.int64)
+        return self._direction_roots
 
     def _check_counts(self, counts) -> np.ndarray:
         array = as_int_array(counts, "counts")

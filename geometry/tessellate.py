@@ -40,7 +40,6 @@ segments (Wang's formula, ``M`` its second-derivative bound; see
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -180,26 +179,38 @@ def chordal_error_bound(patch, nu: int, nv: int) -> float:
     return (m_uu / nu**2 + 2.0 * m_uv / (nu * nv) + m_vv / nv**2) / 8.0
 
 
-def _count(numerator: float, tolerance: float, what: str) -> int:
-    ratio = numerator / tolerance
-    count = max(1, math.ceil(math.sqrt(ratio))) if math.isfinite(ratio) else math.inf
-    if count > MAX_SEGMENTS:
+def patch_count_numerators(patch) -> tuple[float, float]:
+    """``((M_uu + M_uv) / 4, (M_vv + M_uv) / 4)``: ``nu = ceil(sqrt(first / tol))``, likewise ``nv``, for any
+    tolerance (the bounds do not depend on it, so a caller that re-plans at many tolerances keeps these)."""
+    patch = _as_patch(patch)
+    m_uu, m_uv, m_vv = second_derivative_bounds(patch.homogeneous(), patch.is_rational)
+    return (m_uu + m_uv) / 4.0, (m_vv + m_uv) / 4.0
+
+
+def counts_from_numerators(numerators, tolerance: float) -> np.ndarray:
+    """``max(1, ceil(sqrt(numerators / tolerance)))`` as integers, elementwise (``(P, 2)`` from
+    :func:`patch_count_numerators`); a count above :data:`MAX_SEGMENTS` is a :class:`GeometryError` naming it."""
+    tolerance = positive_scalar(tolerance, "tolerance")
+    ratio = np.asarray(numerators, dtype=np.float64).reshape(-1, 2) / tolerance
+    with np.errstate(invalid="ignore", over="ignore"):
+        counts = np.where(np.isfinite(ratio), np.maximum(1.0, np.ceil(np.sqrt(ratio))), np.inf)
+    too_many = np.argwhere(counts > MAX_SEGMENTS)
+    if too_many.size:
+        row, column = too_many[0]
+        count = counts[row, column]
         raise GeometryError(
-            f"tolerance: {tolerance!r} would need {count} segments along {what} (more than {MAX_SEGMENTS}); "
-            "use a larger tolerance"
+            f"tolerance: {tolerance!r} would need {count:.0f} segments along {'uv'[column]} (more than "
+            f"{MAX_SEGMENTS}); use a larger tolerance"
         )
-    return count
+    return counts.astype(np.int64)
 
 
 def patch_segment_counts(patch, tolerance: float) -> tuple[int, int]:
     """``(nu, nv)`` for a grid triangulation of ``patch`` with chordal error <= ``tolerance`` (model units)."""
     patch = _as_patch(patch)
     tolerance = positive_scalar(tolerance, "tolerance")
-    m_uu, m_uv, m_vv = second_derivative_bounds(patch.homogeneous(), patch.is_rational)
-    return (
-        _count((m_uu + m_uv) / 4.0, tolerance, "u"),
-        _count((m_vv + m_uv) / 4.0, tolerance, "v"),
-    )
+    nu, nv = counts_from_numerators(np.array([patch_count_numerators(patch)]), tolerance)[0]
+    return int(nu), int(nv)
 
 
 def edge_segment_count(patch, edge: str, tolerance: float) -> int:

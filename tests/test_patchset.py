@@ -419,3 +419,31 @@ def test_patchset_construction_errors():
         PatchSet([BezierPatch(np.zeros((2, 2, 3)))]).tessellate(tolerance=-1.0)
     with pytest.raises(GeometryError, match="either"):
         PatchSet([BezierPatch(np.zeros((2, 2, 3)))]).tessellate(4, tolerance=1.0)
+
+
+def test_tolerance_counts_are_planned_from_bounds_kept_across_tolerances(monkeypatch):
+    """segment_counts(tolerance=...) equals each patch's own patch_segment_counts, unified, at any
+    tolerance; the tolerance-independent bounds and edge chains are computed once (a re-plan at a new
+    tolerance, as the compute and cpu render pipelines do while zooming, evaluates no bound again)."""
+    import geometry.patchset as patchset_module
+
+    rng = np.random.default_rng(8)
+    base = rng.uniform(-1, 1, (4, 4, 3))
+    # Two patches sharing the edge u = 1 / u = 0 (a C0 seam), and a third on its own.
+    right = base.copy()
+    right[:, :, 0] += 2.0
+    right[0] = base[-1]
+    patches = PatchSet([BezierPatch(base), BezierPatch(right), BezierPatch(rng.uniform(2, 3, (3, 4, 3)))])
+    for tolerance in (0.1, 0.01, 0.003):
+        independent = patches.unify_counts(np.array([patch_segment_counts(p, tolerance) for p in patches.patches]))
+        np.testing.assert_array_equal(patches.segment_counts(tolerance=tolerance), independent)
+
+    def no_bounds(patch):
+        raise AssertionError("a re-plan evaluated the bounds again")
+
+    monkeypatch.setattr(patchset_module, "patch_count_numerators", no_bounds)
+    monkeypatch.setattr(PatchSet, "shared_edges", lambda self: pytest.fail("a re-plan searched the edges again"))
+    counts = patches.segment_counts(tolerance=0.0005)
+    assert counts[0, 1] == counts[1, 1]  # the seam (an edge along v) ties the v counts of both sides
+    with pytest.raises(GeometryError, match="tolerance: 1e-12 would need .* segments along"):
+        patches.segment_counts(tolerance=1e-12)
