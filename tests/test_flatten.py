@@ -60,6 +60,12 @@ def test_flatten_meets_the_tolerance(name, tolerance):
         assert polyline_deviation(curve, polyline, samples=2049) <= tolerance
 
 
+def random_curve_cases(degrees: tuple[int, int]) -> dict:
+    """Hypothesis strategies for :func:`random_curve`'s arguments, degrees in ``degrees``."""
+    return {"degree": st.integers(*degrees), "dimension": st.integers(1, 3), "seed": st.integers(0, 2**31),
+            "weights": st.sampled_from(["none", "positive", "mixed"])}
+
+
 def random_curve(degree, dimension, seed, weights, positive=(0.2, 4.0)):
     """A seeded random Bezier curve in [-1, 1]^dimension: polynomial (``weights="none"``), with weights in
     ``positive``, or with mixed-sign weights (end weights 1; polynomial if the denominator has a root)."""
@@ -79,10 +85,7 @@ def random_curve(degree, dimension, seed, weights, positive=(0.2, 4.0)):
 
 @settings(max_examples=50, deadline=None)
 @given(
-    degree=st.integers(1, 9),
-    dimension=st.integers(1, 3),
-    seed=st.integers(0, 2**31),
-    weights=st.sampled_from(["none", "positive", "mixed"]),
+    **random_curve_cases(degrees=(1, 9)),
     tolerance=st.sampled_from([3e-2, 1e-3, 1e-4]),
 )
 def test_flatten_property(degree, dimension, seed, weights, tolerance):
@@ -94,10 +97,7 @@ def test_flatten_property(degree, dimension, seed, weights, tolerance):
 
 @settings(max_examples=30, deadline=None)
 @given(
-    degree=st.integers(0, 9),
-    dimension=st.integers(1, 3),
-    seed=st.integers(0, 2**31),
-    weights=st.sampled_from(["none", "positive", "mixed"]),
+    **random_curve_cases(degrees=(0, 9)),
     tolerance=st.sampled_from([3e-2, 1e-3, 1e-5]),
 )
 def test_flatten_vertices_are_the_curves_own_points_bit_for_bit(degree, dimension, seed, weights, tolerance):
@@ -223,10 +223,7 @@ def sampled_chord_distance(curve, samples=20001):
 
 @settings(max_examples=50, deadline=None)
 @given(
-    degree=st.integers(0, 8),
-    dimension=st.integers(1, 3),
-    seed=st.integers(0, 2**31),
-    weights=st.sampled_from(["none", "positive", "mixed"]),
+    **random_curve_cases(degrees=(0, 8)),
     samples=st.sampled_from([1, 2, 16, 64]),
 )
 def test_chord_distance_bound_is_an_upper_bound(degree, dimension, seed, weights, samples):
