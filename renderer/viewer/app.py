@@ -27,6 +27,7 @@ import os
 import sys
 import time
 from collections import deque
+from dataclasses import replace
 from pathlib import Path
 
 import glfw
@@ -264,10 +265,7 @@ class Viewer:
         else:
             back, screen_up = view_direction(up, azimuth, elevation), up
         rotation = look_at_orientation(target + back, target, screen_up)
-        orbit = Orbit(target=target, orientation=Quaternion.from_matrix(rotation), distance=self.orbit.distance,
-                      projection=self.orbit.projection, fov_deg=self.orbit.fov_deg, height=self.orbit.height,
-                      near=self.orbit.near, far=self.orbit.far)
-        return self._fitted(orbit)
+        return self._fitted(replace(self.orbit, target=target, orientation=Quaternion.from_matrix(rotation)))
 
     def load_scene(self, scene: Scene) -> None:
         """Show ``scene`` instead (live reload), keeping the camera, the pipeline and the stored views."""
