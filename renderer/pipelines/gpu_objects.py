@@ -37,7 +37,7 @@ import moderngl
 import numpy as np
 
 import geometry
-from geometry.tessellate import _net_bounds
+from geometry.tessellate import _max_norm, _net_bounds
 
 from ..gpu_data import PackedPrimitives, curve_layout, curve_program_defines, pack_patches, pack_segments
 from ..tessellation_levels import segment_count
@@ -99,16 +99,11 @@ def screen_counts(nets: np.ndarray, mvp: np.ndarray, viewport, tolerance_px: flo
     return counts
 
 
-
 def _max_difference_norm(nets: np.ndarray, orders: tuple[int, int]) -> float:
     """``max |D q|`` over stacked nets ``(k, m + 1, n + 1, 4)`` for the difference ``D`` of ``orders``
     (``(i, j)``: ``i``-th difference along u, ``j``-th along v); 0 where the net is too small."""
-    differences = nets
-    for axis, order in zip((1, 2), orders):
-        if differences.shape[axis] <= order:
-            return 0.0
-        differences = np.diff(differences, order, axis=axis) if order else differences
-    return float(np.sqrt(np.einsum("...c,...c->...", differences, differences)).max())
+    differences = np.diff(np.diff(nets, orders[0], axis=1), orders[1], axis=2)
+    return float(_max_norm(differences).max())
 
 
 def _largest_spectral_norm(matrices: np.ndarray) -> float:
@@ -160,7 +155,8 @@ class NetExtent:
     def of(cls, groups: list[np.ndarray], patches: bool) -> "NetExtent | None":
         """The extent of homogeneous nets grouped by shape (``(k, m + 1, n + 1, 4)`` each); ``None`` without
         nets or with a weight <= 0 (no quotient-rule bound there)."""
-        if not groups or min(float(nets[..., 3].min()) for nets in groups) <= 0.0:
+        weight_min = min((float(nets[..., 3].min()) for nets in groups), default=0.0)
+        if weight_min <= 0.0:
             return None
         lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
         d1, d2, diameter, rational = np.zeros(2), np.zeros(3), 0.0, False
@@ -176,7 +172,6 @@ class NetExtent:
             d2 = np.maximum(d2, [m * (m - 1) * _max_difference_norm(nets, (2, 0)),
                                  m * n * _max_difference_norm(nets, (1, 1)),
                                  n * (n - 1) * _max_difference_norm(nets, (0, 2))])
-        weight_min = min(float(nets[..., 3].min()) for nets in groups)
         return cls(np.stack([lo, hi]), weight_min, rational, tuple(d1), tuple(d2), diameter, patches)
 
     def count_bound(self, mvp: np.ndarray, viewport, tolerance_px: float) -> float | None:
