@@ -76,6 +76,27 @@ def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
                 assert np.mean(gpu == cpu) > 0.99
     assert segments["tessellation"] == segments["compute"] > 0
 
+
+def test_compute_pipeline_plans_a_negative_weight_curve_from_its_object_space_bound(ctx):
+    """A weight <= 0 voids the screen-space (quotient-rule) bound: the GPU count kernel's value is set
+    aside (NaN) and the piece gets the object-space fallback of its sampled curvature, as the CPU
+    mirror (gpu_objects.screen_counts) gives NaN there too."""
+    from renderer.pipelines.base import FrameState
+    from renderer.pipelines.gpu_objects import screen_counts
+
+    scene = _scene({"type": "bezier", "control_points": [[0, 0], [1, 2], [2, 0]], "weights": [1, -0.5, 1]})
+    with OffscreenRenderer(scene, 200, 160, samples=1, pipeline="compute", ctx=ctx) as off:
+        off.render()
+        drawable = off.renderer._items[0].curves
+        frame = FrameState(off.camera(), (200, 160), (200, 160), (0, 0), off.scene.lights, 0.125, None)
+        (nets,) = drawable.primitives.groups
+        assert np.isnan(screen_counts(nets, frame.model_view_projection(off.scene.objects[0]), (200, 160), 0.125,
+                                      False)).all()
+        assert np.isnan(drawable._screen_counts(frame, 0.125)).all()
+        tolerance = drawable.built.tolerance
+        fallback = int(np.ceil(np.sqrt(drawable.primitives.bounds[0] / (8.0 * tolerance))))
+        assert off.renderer.stats.segments == fallback > 1
+
 # -- silhouette against the CPU reference ------------------------------------------------------------------
 
 def test_teapot_silhouette_matches_projected_cpu_surface(ctx):

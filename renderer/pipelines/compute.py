@@ -122,7 +122,7 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
         else:
             # The counts the tessellation pipeline's control stage chooses (screen-space Wang bound, the same
             # GLSL on the GPU), so both pipelines sample the same parameters; where it has none (behind the
-            # eye), the object-space bound at the object tolerance.
+            # eye, weights <= 0), the object-space bound at the object tolerance.
             counts = self._screen_counts(frame, density.tolerance_px(frame, self.obj))
             fallback = np.ceil(np.sqrt(np.maximum(self.primitives.bounds, 0.0) / (8.0 * density.tolerance)))
             counts = np.where(np.isfinite(counts), np.ceil(counts), fallback)
@@ -134,8 +134,9 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
                    np.stack([first_vertex, counts, first_line, self.primitives.curve_of_piece], axis=1))
 
     def _screen_counts(self, frame: FrameState, tolerance_px: float) -> np.ndarray:
-        """Per-segment screen-space counts from ``render/curve_counts.comp`` (NaN behind the eye): on the
-        GPU, since on the CPU (:func:`gpu_objects.screen_counts`) 700,000 hair spans take seconds."""
+        """Per-segment screen-space counts from ``render/curve_counts.comp``: on the GPU, since on the CPU
+        (:func:`gpu_objects.screen_counts`) 700,000 hair spans take seconds. NaN where no screen-space
+        bound exists, as there: a control point behind the eye, or a weight <= 0."""
         count = self.primitives.count
         if self.counts is None or self.counts.size < 4 * count:
             if self.counts is not None:
@@ -149,7 +150,7 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
                               "u_segment_count": count})
         dispatch(self.ctx, kernel, count)
         counts = np.frombuffer(self.counts.read(size=4 * count), dtype=np.float32).astype(np.float64)
-        return np.where(counts < 0.0, np.nan, counts)
+        return np.where((counts < 0.0) | self.primitives.unbounded, np.nan, counts)
 
     def draw(self, frame: FrameState, uniforms: dict) -> None:
         if self.parametric is None and self.primitives.count == 0:
