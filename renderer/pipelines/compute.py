@@ -150,7 +150,7 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
                               "u_segment_count": count})
         dispatch(self.ctx, kernel, count)
         counts = np.frombuffer(self.counts.read(size=4 * count), dtype=np.float32).astype(np.float64)
-        return np.where((counts < 0.0) | self.primitives.unbounded, np.nan, counts)
+        return np.where(counts < 0.0, np.nan, counts)
 
     def draw(self, frame: FrameState, uniforms: dict) -> None:
         if self.parametric is None and self.primitives.count == 0:

@@ -247,7 +247,6 @@ class GpuPrimitives:
         self.curve_of_piece = np.zeros(0, dtype=np.int32)
         self.is_patches = False
         self.groups: list[np.ndarray] = []
-        self.unbounded = np.zeros(0, dtype=bool)
         self.extent: NetExtent | None = None
 
     def curve_defines(self) -> dict[str, int]:
@@ -315,14 +314,11 @@ class GpuPrimitives:
         table, points = packed.table, packed.control_points.astype(np.float64)
         shapes = table[:, 1:3] + 1 if self.is_patches else np.stack([table[:, 1] + 1, np.ones(len(table), int)], 1)
         self.groups = []
-        #: Primitives with a weight <= 0: no screen-space (quotient-rule) bound exists for them.
-        self.unbounded = np.zeros(self.count, dtype=bool)
         for shape in np.unique(shapes, axis=0):
             rows = np.nonzero(np.all(shapes == shape, axis=1))[0]
             size = int(shape[0] * shape[1])
             index = table[rows, 0][:, None] + np.arange(size)[None, :]
             self.groups.append(points[index].reshape(len(rows), int(shape[0]), int(shape[1]), 4))
-            self.unbounded[rows] = np.any(self.groups[-1][..., 3] <= 0.0, axis=(1, 2))
         self.extent = NetExtent.of(self.groups, self.is_patches)
 
     def screen_subdivisions(self, mvp: np.ndarray, viewport, tolerance_px: float, cap: int) -> int:

@@ -61,14 +61,15 @@ float subdomain_level(float count) {
 
 // A control point (Euclidean P, weight w) as a net entry for the level bound:
 // object space (P, w), or pixels with weight w * clip.w (perspective makes
-// the projected net rational). `visible` turns false behind the eye.
-vec4 level_net_point(vec3 p, float w, inout bool visible) {
+// the projected net rational). `bounded` turns false behind the eye: the
+// net has no bound there, and the caller uses its cap (or a fallback).
+vec4 level_net_point(vec3 p, float w, inout bool bounded) {
     if (u_level_mode != CURVEPATCH_LEVELS_SCREEN) {
         return vec4(p, w);
     }
     vec4 clip = u_projection * (u_view * (u_model * vec4(p, 1.0)));
     if (clip.w <= 1e-6 * max(1.0, length(clip.xyz))) {
-        visible = false;
+        bounded = false;
         return vec4(0.0, 0.0, 0.0, 1.0);
     }
     vec2 pixel = (clip.xy / clip.w * 0.5 + 0.5) * u_viewport;
@@ -76,10 +77,16 @@ vec4 level_net_point(vec3 p, float w, inout bool visible) {
 }
 
 // level_net_point of a homogeneous control point h = (w P, w) (lib/buffers.glsl;
-// its weight is 1 unless the primitive is rational).
-vec4 level_net_homogeneous(vec4 h, bool rational, inout bool visible) {
+// its weight is 1 unless the primitive is rational). A weight <= 0 voids the
+// quotient-rule bound: `bounded` turns false there too (as the CPU mirror,
+// renderer/pipelines/gpu_objects.py screen_counts, gives NaN).
+vec4 level_net_homogeneous(vec4 h, bool rational, inout bool bounded) {
     float w = rational ? h.w : 1.0;
-    return level_net_point(h.xyz / w, w, visible);
+    if (w <= 0.0) {
+        bounded = false;
+        return vec4(0.0, 0.0, 0.0, 1.0);
+    }
+    return level_net_point(h.xyz / w, w, bounded);
 }
 
 float level_tolerance() {

@@ -34,7 +34,7 @@ void main() {
         gl_TessLevelOuter[1] = clamp(fixed_count(v_subdomain[0]), 1.0, u_max_level);
         return;
     }
-    bool visible = true;
-    float count = curve_segment_count(v_primitive[0], visible);
-    gl_TessLevelOuter[1] = visible ? subdomain_level(count) : u_max_level;
+    bool bounded = true;
+    float count = curve_segment_count(v_primitive[0], bounded);
+    gl_TessLevelOuter[1] = bounded ? subdomain_level(count) : u_max_level;
 }

@@ -53,14 +53,14 @@ void main() {
     PatchRecord p = patch_record(v_primitive[0]);
     int m = p.degree_u;
     int n = p.degree_v;
-    bool visible = true;
+    bool bounded = true;
     vec4 net[CURVEPATCH_TESS_NET_POINTS];
     for (int i = 0; i <= m; ++i) {
         for (int j = 0; j <= n; ++j) {
-            net[i * (n + 1) + j] = level_net_homogeneous(vec4(patch_control_point(p, i, j)), p.rational, visible);
+            net[i * (n + 1) + j] = level_net_homogeneous(vec4(patch_control_point(p, i, j)), p.rational, bounded);
         }
     }
-    if (!visible) {
+    if (!bounded) {
         set_levels(u_max_level, u_max_level, u_max_level, u_max_level, u_max_level, u_max_level);
         return;
     }
