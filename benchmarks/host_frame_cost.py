@@ -67,13 +67,6 @@ def _patch_scene(directory: Path, copies: int = 32):
     return patch_file_scene(path)
 
 
-def _teapot_objects(copies: int = 32):
-    """The same 1,024 patches as ``copies`` separate patch_set objects (one per teapot)."""
-    from .gpu import _teapot_scene
-
-    return _teapot_scene(copies)
-
-
 def _hair_scene(strands: int = 100_000):
     from renderer.scene import Scene
 
@@ -186,6 +179,8 @@ def main(argv=None) -> int:
     width, height = (int(v) for v in args.size.lower().split("x"))
     from renderer.offscreen import get_context
 
+    from .gpu import _teapot_scene
+
     renderer = get_context(None).info["GL_RENDERER"]
     print(f"host cost per frame, {width}x{height}, 1 sample, camera orbiting 2 degrees a frame; median of "
           f"{args.frames} frames; GL: {renderer}; {platform.machine()} with {os.cpu_count()} cores\n")
@@ -194,7 +189,7 @@ def main(argv=None) -> int:
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|", flush=True)
     with tempfile.TemporaryDirectory() as directory:
         scenes = [("1,024 patches (one patch set: 32 teapots)", lambda: _patch_scene(Path(directory))),
-                  ("1,024 patches as 32 objects (one per teapot)", _teapot_objects),
+                  ("1,024 patches as 32 objects (one per teapot)", lambda: _teapot_scene(32)),
                   ("100,000 hair strands (700,000 spans)", _hair_scene)]
         for label, make in scenes:
             for pipeline in args.pipelines:
