@@ -1,6 +1,6 @@
 """Evaluation error of de Casteljau vs the direct Bernstein sum at high degree, against exact arithmetic.
 
-Run: ``.venv/bin/python -m benchmarks.bezier_precision`` (or ``python benchmarks/bezier_precision.py``).
+Run: ``.venv/bin/python -m curvepatch.benchmarks.bezier_precision`` (or ``python benchmarks/bezier_precision.py``).
 Prints a markdown table. For each degree, random control points in [-1, 1]^2
 (``SETS`` sets, seeded) are evaluated at ``PARAMS`` random ``t`` in [0, 1] by
 ``BezierCurve.evaluate`` with ``method="de_casteljau"`` and ``"bernstein"``,
@@ -22,7 +22,7 @@ from math import comb
 
 import numpy as np
 
-from geometry import BezierCurve
+from curvepatch.geometry import BezierCurve
 
 DEGREES = (3, 5, 10, 20, 30)
 SETS = 4

@@ -1,6 +1,6 @@
 """Time ``BSplineCurve.evaluate`` against ``scipy.interpolate.BSpline`` in the same run.
 
-    python -m benchmarks.bspline_eval [--points 100000] [--control 100] [--repeats 15]
+    python -m curvepatch.benchmarks.bspline_eval [--points 100000] [--control 100] [--repeats 15]
 
 For each case (cubic with 100 control points by default; also a NURBS
 cubic, against scipy's two splines ``sum N w P`` and ``sum N w`` and their
@@ -23,7 +23,7 @@ from typing import Any, Callable
 import numpy as np
 from scipy.interpolate import BSpline
 
-from geometry.bspline import BSplineCurve
+from curvepatch.geometry.bspline import BSplineCurve
 
 from .harness import relative_error
 

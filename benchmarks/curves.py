@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from geometry import BezierCurve
+from curvepatch.geometry import BezierCurve
 
 from .harness import BenchContext, Peer, Section, TableRow, compare, count_label, measure, sized, workload
 from .report import format_seconds
@@ -175,7 +175,7 @@ def _hermite_peer(points: np.ndarray, t: np.ndarray) -> Peer:
 
 
 def _catmull_rom_rows(ctx: BenchContext, section: Section) -> None:
-    from geometry.catmull_rom import CatmullRomSpline
+    from curvepatch.geometry.catmull_rom import CatmullRomSpline
 
     count = sized(ctx, 100_000, 1_000_000)
     n_points = sized(ctx, 1_000, 10_000)
@@ -200,7 +200,7 @@ def _catmull_rom_rows(ctx: BenchContext, section: Section) -> None:
 
 def _kappa_rows(ctx: BenchContext, section: Section) -> None:
     """Closed kappa-curves solved to convergence, on the inputs of benchmarks/kappa_speed.py."""
-    from geometry.kappa import KappaCurve
+    from curvepatch.geometry.kappa import KappaCurve
 
     from .kappa_speed import jittered_circle, trefoil_blob
 
@@ -313,7 +313,7 @@ _QUICK_FLATTEN_CURVES = ("cubic S (inflection)", "cubic cusp", "quarter circle (
 
 @workload("flatten", 5, "Flattening: segment counts at a verified tolerance")
 def flattening(ctx: BenchContext) -> Section:
-    from geometry.flatten import polyline_deviation, segments_for_tolerance
+    from curvepatch.geometry.flatten import polyline_deviation, segments_for_tolerance
 
     from .flattening_table import CURVES, SAMPLES, TOLERANCES, smallest_uniform, uniform_error
 

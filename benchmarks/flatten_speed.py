@@ -6,7 +6,7 @@ package is loaded beside this one (under another module name, so both are
 timed in one process), e.g. the tree before the adaptive-placement rewrite::
 
     mkdir /tmp/old && git archive 53c02bf~1 geometry | tar -x -C /tmp/old
-    .venv/bin/python -m benchmarks.flatten_speed --tree /tmp/old
+    .venv/bin/python -m curvepatch.benchmarks.flatten_speed --tree /tmp/old
 
 Rounds interleave the two trees (old then new on each case, the order
 alternating each round) so load on the machine hits both alike; each time
@@ -24,7 +24,7 @@ import statistics
 import sys
 import time
 
-from benchmarks.flattening_table import CURVES
+from curvepatch.benchmarks.flattening_table import CURVES
 
 TOLERANCES = (1e-2, 1e-3, 1e-4)
 

@@ -1,6 +1,6 @@
 """Segments needed to draw test curves within a tolerance: uniform sampling, adaptive flattening, the greedy fewest, Wang's formula.
 
-Run: ``.venv/bin/python -m benchmarks.flattening_table`` (or ``python benchmarks/flattening_table.py``).
+Run: ``.venv/bin/python -m curvepatch.benchmarks.flattening_table`` (or ``python benchmarks/flattening_table.py``).
 Prints a markdown table. For each curve and tolerance:
 
 * uniform: the smallest ``n`` whose uniform polyline ``curve.sample(n + 1)``
@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from benchmarks.curves import greedy_flatten_parameters
-from geometry import BezierCurve, GeometryError, circle, polyline_deviation, segments_for_tolerance
+from curvepatch.benchmarks.curves import greedy_flatten_parameters
+from curvepatch.geometry import BezierCurve, GeometryError, circle, polyline_deviation, segments_for_tolerance
 
 SAMPLES = 20001
 TOLERANCES = (1e-2, 1e-3, 1e-4)

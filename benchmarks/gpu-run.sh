@@ -46,7 +46,7 @@ echo "== teapot"
 echo "== GL"
 "$venv/bin/python" - <<'PY'
 import os, sys
-from renderer.context import create_context
+from curvepatch.renderer.context import create_context
 ctx = create_context("egl")
 info = ctx.info
 print(info["GL_VENDOR"], "|", info["GL_RENDERER"], "|", info["GL_VERSION"])
@@ -71,7 +71,7 @@ done
 # The viewer goal's scale (1,024 patches, 100,000 strands): frame and host times of the viewer's
 # pipelines over EGL (offscreen, same draws as the window).
 echo "== host_frame_cost (at most ${FRAME_TIMEOUT:-120} s)"
-timeout "${FRAME_TIMEOUT:-120}" "$venv/bin/python" -m benchmarks.host_frame_cost --frames 10 \
+timeout "${FRAME_TIMEOUT:-120}" "$venv/bin/python" -m curvepatch.benchmarks.host_frame_cost --frames 10 \
     > "${out%.md}.frames.md" || status=$?
 cat "${out%.md}.render.md" "${out%.md}.gpu_eval.md" "${out%.md}.frames.md" > "$out" 2>/dev/null || true
 echo "== wrote $out (and per-workload .md/.json beside it); exit status $status"

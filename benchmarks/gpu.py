@@ -90,9 +90,9 @@ def _random_nets(count: int, rng: np.random.Generator) -> np.ndarray:
 
 @workload("gpu_eval", 6, "GPU compute-shader evaluation of bicubic patches vs the CPU grid")
 def gpu_evaluation(ctx: BenchContext) -> Section:
-    from geometry.patch import BezierPatch
-    from renderer.context import create_context
-    from renderer.evaluator import GpuEvaluator
+    from curvepatch.geometry.patch import BezierPatch
+    from curvepatch.renderer.context import create_context
+    from curvepatch.renderer.evaluator import GpuEvaluator
 
     gl = create_context()
     renderer = str(gl.info["GL_RENDERER"])
@@ -163,7 +163,7 @@ def uniform_level(scene, level: int):
 
 def _frame_row(ctx: BenchContext, values: dict, scene, side, samples: int, pipeline: str) -> tuple[TableRow, float]:
     """Median frame time of an OffscreenRenderer kept across frames (draw + read-back): (row, seconds)."""
-    from renderer.offscreen import OffscreenRenderer
+    from curvepatch.renderer.offscreen import OffscreenRenderer
 
     width, height = side if isinstance(side, tuple) else (side, side)
     with OffscreenRenderer(scene, width, height, samples, pipeline) as offscreen:
@@ -188,7 +188,7 @@ def _frame_row(ctx: BenchContext, values: dict, scene, side, samples: int, pipel
 
 def _teapot_scene(copies: int = 1):
     """``copies`` teapots on a square grid in the xy plane (z up), each a patch_set object."""
-    from renderer.render_command import patch_file_scene
+    from curvepatch.renderer.render_command import patch_file_scene
 
     from .surfaces import teapot_path
 
@@ -206,9 +206,9 @@ def _teapot_scene(copies: int = 1):
 
 @workload("render", 7, "Rendering: frame times by pipeline, level, MSAA and object count")
 def rendering(ctx: BenchContext) -> Section:
-    from renderer.offscreen import get_context
-    from renderer.render_command import load_example
-    from renderer.scene import PIPELINES
+    from curvepatch.renderer.offscreen import get_context
+    from curvepatch.renderer.render_command import load_example
+    from curvepatch.renderer.scene import PIPELINES
 
     renderer = str(get_context(None).info["GL_RENDERER"])
     section = Section("render", "Rendering: frame times by pipeline, level, MSAA and object count")
@@ -232,7 +232,7 @@ def rendering(ctx: BenchContext) -> Section:
     for pipeline in sized(ctx, PIPELINES[:1], PIPELINES):
         section.rows.append(_frame_row(ctx, {"scene": "demo gallery"}, demo, demo_side, 4, pipeline)[0])
         ctx.progress(section)
-    from renderer.scene import Scene
+    from curvepatch.renderer.scene import Scene
 
     for strands in sized(ctx, (1_000,), (10_000, 100_000)):
         hair = Scene()

@@ -1,6 +1,6 @@
 """The measured numbers quoted in docs/gpu.md (GPU evaluation core).
 
-Run: ``MESA_SHADER_CACHE_DISABLE=true .venv/bin/python -m benchmarks.gpu_core_numbers``
+Run: ``MESA_SHADER_CACHE_DISABLE=true .venv/bin/python -m curvepatch.benchmarks.gpu_core_numbers``
 (the variable makes the first-use JIT times cold; without it Mesa's disk
 cache hides them after the first run). ``--compile-only`` stops after item
 1; ``--shader-root DIR`` loads the GLSL from another tree, e.g. an older
@@ -70,7 +70,7 @@ def _draw_surface_program(ctx, defines: dict) -> None:
     """Link the tessellation pipeline's surface program and draw one (zero) patch with it: first use."""
     import moderngl
 
-    import shaders
+    from curvepatch import shaders
 
     program = shaders.compile_program(ctx, vertex="tess/patch.vert", tess_control="tess/patch.tesc",
                                       tess_evaluation="tess/patch.tese", geometry="render/surface.geom",
@@ -96,16 +96,16 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--shader-root", type=Path, help="load the GLSL from this folder instead of shaders/")
     args = parser.parse_args(argv)
     if args.shader_root is not None:
-        import shaders
+        from curvepatch import shaders
 
         shaders.SHADER_ROOT = args.shader_root.resolve()
 
-    from geometry import BezierCurve, PatchSet
-    from geometry.patch import BezierPatch
-    from renderer.consistency import run_checks
-    from renderer.context import create_context, gl_info
-    from renderer.evaluator import GpuEvaluator
-    from renderer.gpu_data import patch_program_defines
+    from curvepatch.geometry import BezierCurve, PatchSet
+    from curvepatch.geometry.patch import BezierPatch
+    from curvepatch.renderer.consistency import run_checks
+    from curvepatch.renderer.context import create_context, gl_info
+    from curvepatch.renderer.evaluator import GpuEvaluator
+    from curvepatch.renderer.gpu_data import patch_program_defines
 
     ctx = create_context("egl")
     info = gl_info(ctx)

@@ -10,8 +10,8 @@ upload / compute / read-back / host prep (the rest of the call).
 another source tree, e.g. an earlier commit's::
 
     mkdir /tmp/before && git archive <commit> geometry renderer shaders | tar -x -C /tmp/before
-    .venv/bin/python -m benchmarks.gpu_eval_overhead --tree /tmp/before
-    .venv/bin/python -m benchmarks.gpu_eval_overhead
+    .venv/bin/python -m curvepatch.benchmarks.gpu_eval_overhead --tree /tmp/before
+    .venv/bin/python -m curvepatch.benchmarks.gpu_eval_overhead
 """
 
 from __future__ import annotations
@@ -25,17 +25,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tree", help="source tree to import geometry/renderer/shaders from")
     parser.add_argument("--repeats", type=int, default=3, help="timed calls per small case (median; 10,000 patches: 1)")
     args = parser.parse_args(argv)
-    from benchmarks.gpu import PhaseTimers
+    from curvepatch.benchmarks.gpu import PhaseTimers
 
     if args.tree:
         sys.path.insert(0, args.tree)
     import numpy as np
 
-    import renderer
-    from geometry import BezierCurve
-    from geometry.patch import BezierPatch
-    from renderer.context import create_context
-    from renderer.evaluator import GpuEvaluator
+    from curvepatch import renderer
+    from curvepatch.geometry import BezierCurve
+    from curvepatch.geometry.patch import BezierPatch
+    from curvepatch.renderer.context import create_context
+    from curvepatch.renderer.evaluator import GpuEvaluator
 
     print(f"tree: {renderer.__file__}")
     gl = create_context()

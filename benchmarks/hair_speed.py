@@ -1,6 +1,6 @@
 """Time hair-strand generation and the batched Bezier conversion the renderer draws.
 
-    python -m benchmarks.hair_speed [--repeats 5]
+    python -m curvepatch.benchmarks.hair_speed [--repeats 5]
 
 For 10k and 100k strands of 8 and 16 control points: the median wall time
 of ``hair_strands(n, k)`` (growth, knots, validation) and of
@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from geometry.hair import hair_strands
+from curvepatch.geometry.hair import hair_strands
 
 
 def median_seconds(call, repeats: int) -> tuple[float, object]:
@@ -31,7 +31,7 @@ def median_seconds(call, repeats: int) -> tuple[float, object]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.hair_speed", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m curvepatch.benchmarks.hair_speed", description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5, help="timed repetitions per case")
     args = parser.parse_args(argv)
     print("| strands | points per strand | hair_strands | to_bezier_control_points | Bezier spans |")

@@ -22,7 +22,7 @@ when the view comes closer than their margin. The "per-net split" rows force the
 sub-domain decision through the per-net bound (what it did before
 :class:`renderer.pipelines.gpu_objects.NetExtent`), for comparison.
 
-    .venv/bin/python -m benchmarks.host_frame_cost [--frames 5] [--size 800x600]
+    .venv/bin/python -m curvepatch.benchmarks.host_frame_cost [--frames 5] [--size 800x600]
 
 Needs the Utah teapot (``benchmarks.surfaces.teapot_path``: ``CURVEPATCH_TEAPOT`` or ``../shared/data``).
 """
@@ -50,8 +50,8 @@ BUDGET_MS = 1000.0 / 60.0
 def _patch_scene(directory: Path, copies: int = 32):
     """One patch_set object of ``copies`` teapots (32 patches each), laid out as :func:`benchmarks.gpu._teapot_scene`
     lays out its ``copies`` objects, from a saved patch file."""
-    import geometry
-    from renderer.render_command import patch_file_scene
+    from curvepatch import geometry
+    from curvepatch.renderer.render_command import patch_file_scene
 
     from .surfaces import teapot_path
 
@@ -68,7 +68,7 @@ def _patch_scene(directory: Path, copies: int = 32):
 
 
 def _hair_scene(strands: int = 100_000):
-    from renderer.scene import Scene
+    from curvepatch.renderer.scene import Scene
 
     scene = Scene()
     scene.add({"type": "hair", "count": strands})
@@ -113,7 +113,7 @@ def _gpu_work_stubbed():
 def _replan_seconds(offscreen, camera) -> float | None:
     """Wall seconds of one frame whose CPU-planned meshes (compute and cpu pipelines) are all re-planned, as
     when the view comes closer than their margin; ``None`` for the tessellation pipeline (nothing planned)."""
-    from renderer.pipelines.base import PlannedDrawable
+    from curvepatch.renderer.pipelines.base import PlannedDrawable
 
     planned = [drawable for item in offscreen.renderer._items for drawable in (item.curves, item.surface)
                if isinstance(drawable, PlannedDrawable)]
@@ -128,9 +128,9 @@ def _replan_seconds(offscreen, camera) -> float | None:
 
 def measure(scene, pipeline: str, size: tuple[int, int], frames: int, per_net: bool) -> dict:
     """Median frame wall time, host time and GL time (seconds) over ``frames`` orbiting frames."""
-    from geometry import Quaternion
-    from renderer.offscreen import OffscreenRenderer
-    from renderer.pipelines.gpu_objects import GpuPrimitives
+    from curvepatch.geometry import Quaternion
+    from curvepatch.renderer.offscreen import OffscreenRenderer
+    from curvepatch.renderer.pipelines.gpu_objects import GpuPrimitives
 
     original = GpuPrimitives.screen_subdivisions
     if per_net:
@@ -177,7 +177,7 @@ def main(argv=None) -> int:
     parser.add_argument("--pipelines", nargs="*", default=["tessellation", "compute", "cpu"])
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.lower().split("x"))
-    from renderer.offscreen import get_context
+    from curvepatch.renderer.offscreen import get_context
 
     from .gpu import _teapot_scene
 

@@ -1,6 +1,6 @@
 """Time closed kappa-curve solves to convergence; report iterations and the plain iteration's rate.
 
-    python -m benchmarks.kappa_speed [--repeats 15] [--seed 2024]
+    python -m curvepatch.benchmarks.kappa_speed [--repeats 15] [--seed 2024]
 
 Inputs: ``n`` points on the unit circle at angles ``2 pi (k + 0.1 u_k) / n``,
 ``u_k`` uniform in [-1, 1] (well spread, no inflections), for n = 10, 100,
@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from geometry.kappa import KappaCurve, _plain_step, _Problem
+from curvepatch.geometry.kappa import KappaCurve, _plain_step, _Problem
 
 SIZES = (10, 100, 1000)
 TOLERANCES = (1e-12, 1e-8)
@@ -75,7 +75,7 @@ def format_ms(seconds: float) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.kappa_speed", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m curvepatch.benchmarks.kappa_speed", description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15, help="timed repetitions per case (fewer for 1000 points)")
     parser.add_argument("--seed", type=int, default=2024, help="seed of the angle jitter")
     args = parser.parse_args(argv)

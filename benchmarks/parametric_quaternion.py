@@ -1,6 +1,6 @@
 """Measurements behind docs/parametric-and-quaternions.md.
 
-Run: ``.venv/bin/python -m benchmarks.parametric_quaternion``. Prints three
+Run: ``.venv/bin/python -m curvepatch.benchmarks.parametric_quaternion``. Prints three
 markdown tables:
 
 1. float32 GLSL vs float64 numpy for every ParametricCurve preset: the
@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from geometry import ParametricCurve, Quaternion, parametric_presets, polyline_deviation
+from curvepatch.geometry import ParametricCurve, Quaternion, parametric_presets, polyline_deviation
 
 def glsl_errors(gpu, curve: ParametricCurve, samples: int = 4096) -> list[float]:
     """Relative max error of the GPU's position, derivative and second derivative (``renderer.GpuEvaluator``)."""
@@ -61,7 +61,7 @@ def median_seconds(function, repeats: int = 15) -> float:
 
 
 def main() -> None:
-    from renderer import GpuEvaluator, create_context
+    from curvepatch.renderer import GpuEvaluator, create_context
 
     ctx = create_context("egl")
     gpu = GpuEvaluator(ctx)

@@ -1,6 +1,6 @@
 """What the first-use JIT time of the patch kernel is spent on (docs/gpu.md, "Compile time").
 
-Run: ``MESA_SHADER_CACHE_DISABLE=true .venv/bin/python -m benchmarks.patch_jit_breakdown [--shader-root DIR]``
+Run: ``MESA_SHADER_CACHE_DISABLE=true .venv/bin/python -m curvepatch.benchmarks.patch_jit_breakdown [--shader-root DIR]``
 
 Compiles ``compute/patches.comp`` (float32, the general 8-point tables) and
 draws nothing: one dispatch of zero samples makes llvmpipe JIT it. Then the
@@ -35,10 +35,10 @@ ABLATIONS = (
 _CHILD = """
 import sys, time
 import numpy as np
-import shaders
+from curvepatch import shaders
 from pathlib import Path
 shaders.SHADER_ROOT = Path(sys.argv[1])
-from renderer.context import create_context
+from curvepatch.renderer.context import create_context
 ctx = create_context("egl")
 start = time.process_time()
 shader = shaders.compile_compute(ctx, "compute/patches.comp", {"CURVEPATCH_BASIS_POINTS": 8})

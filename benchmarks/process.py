@@ -82,7 +82,7 @@ def _run_render_process(
     With ``peak_rss`` it runs under :data:`_PEAK_RSS_WRAPPER` (then the wall time includes the
     wrapper's own Python start-up); without, the peak is reported as 0.
     """
-    command = [sys.executable, "-m", "renderer.cli", "render", *arguments]
+    command = [sys.executable, "-m", "curvepatch.renderer.cli", "render", *arguments]
     if peak_rss:
         command = [sys.executable, "-c", _PEAK_RSS_WRAPPER, *command]
     t0 = time.perf_counter()
@@ -95,9 +95,9 @@ def _run_render_process(
 
 @workload("memory", 8, "Memory: GPU upload for the teapot, peak RSS of curvepatch render")
 def memory(ctx: BenchContext) -> Section:
-    from renderer.offscreen import render
-    from renderer.render_command import patch_file_scene
-    from renderer.scene import PIPELINES
+    from curvepatch.renderer.offscreen import render
+    from curvepatch.renderer.render_command import patch_file_scene
+    from curvepatch.renderer.scene import PIPELINES
 
     section = Section("memory", "Memory: GPU upload for the teapot, peak RSS of curvepatch render")
     side = sized(ctx, 256, 1024)
@@ -161,7 +161,7 @@ def _startup_row(folder: str, label: str, pipeline: str, runs: int, size: list[s
         walls.append(wall)
         succeeded.append(status == 0 and Path(output).is_file())
         probe_out = str(Path(folder) / f"probe-{label}-{run}.json")
-        probe = [sys.executable, "-m", "benchmarks.startup_probe", probe_out, "--pipeline", pipeline, *size]
+        probe = [sys.executable, "-m", "curvepatch.benchmarks.startup_probe", probe_out, "--pipeline", pipeline, *size]
         t0 = time.perf_counter()
         completed = subprocess.run(probe, cwd=os.getcwd(), env=env, capture_output=True, text=True)
         probe_wall = time.perf_counter() - t0
@@ -182,7 +182,7 @@ def _startup_row(folder: str, label: str, pipeline: str, runs: int, size: list[s
 
 @workload("startup", 9, "Start-up: curvepatch render as a whole process, by phase")
 def startup(ctx: BenchContext) -> Section:
-    from renderer.scene import PIPELINES
+    from curvepatch.renderer.scene import PIPELINES
 
     section = Section("startup", "Start-up: curvepatch render as a whole process, by phase")
     runs = sized(ctx, 1, 3)
@@ -196,7 +196,7 @@ def startup(ctx: BenchContext) -> Section:
                 _startup_row(folder, f"{default}, Mesa shader cache off", default, runs, size, MESA_CACHE_OFF)
             )
     section.notes += [
-        "process wall: a fresh `python -m renderer.cli render -o demo.png --pipeline P` of the built-in demo"
+        "process wall: a fresh `python -m curvepatch.renderer.cli render -o demo.png --pipeline P` of the built-in demo"
         f"{' at 640x400' if ctx.quick else ''}, median of {runs}. Phases: benchmarks/startup_probe.py doing the "
         "same steps in its own fresh process: interpreter (Python start-up, measured from outside), import "
         "(numpy, moderngl, renderer), scene (building the demo), context (EGL), compile (time inside "

@@ -9,7 +9,7 @@ a fresh process, so it is measured in a child process per configuration.
 A final row renders the demo at 6000 x 4000 (tiles of 2048) to time the
 tiled path.
 
-    .venv/bin/python -m benchmarks.render_timings [--width 1280 --height 800 --samples 4 --repeats 5]
+    .venv/bin/python -m curvepatch.benchmarks.render_timings [--width 1280 --height 800 --samples 4 --repeats 5]
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ SCENES = ("demo", "curves", "hair", "teapot")
 
 
 def _scene(name: str):
-    from renderer.render_command import load_example, patch_file_scene
+    from curvepatch.renderer.render_command import load_example, patch_file_scene
 
     from .surfaces import teapot_path
 
@@ -36,7 +36,7 @@ def _scene(name: str):
 
 
 def _measure(scene_name: str, pipeline: str, width: int, height: int, samples: int, repeats: int) -> dict:
-    from renderer.offscreen import OffscreenRenderer
+    from curvepatch.renderer.offscreen import OffscreenRenderer
 
     start = time.perf_counter()
     scene = _scene(scene_name)
@@ -68,7 +68,7 @@ def main(argv=None) -> int:
     for scene_name in SCENES:
         for pipeline in PIPELINES:
             output = subprocess.run(
-                [sys.executable, "-m", "benchmarks.render_timings", "--child", scene_name, pipeline,
+                [sys.executable, "-m", "curvepatch.benchmarks.render_timings", "--child", scene_name, pipeline,
                  "--width", str(args.width), "--height", str(args.height), "--samples", str(args.samples),
                  "--repeats", str(args.repeats)], check=True, capture_output=True, text=True).stdout
             rows.append((scene_name, pipeline, json.loads(output.strip().splitlines()[-1])))
@@ -80,7 +80,7 @@ def main(argv=None) -> int:
     print("|---|---|---|---|")
     for scene_name, pipeline, result in rows:
         print(f"| {scene_name} | {pipeline} | {result['cold']:.2f} s | {result['warm'] * 1000:.0f} ms |")
-    from renderer.offscreen import render_with_info
+    from curvepatch.renderer.offscreen import render_with_info
 
     start = time.perf_counter()
     _, info = render_with_info(_scene("demo"), 6000, 4000, samples=args.samples, backend="egl")

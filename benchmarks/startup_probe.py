@@ -1,6 +1,6 @@
 """Phase timings of one ``curvepatch render`` in a fresh process (workload 9 runs this as a subprocess).
 
-    python -m benchmarks.startup_probe OUT.json [--example NAME | --patches FILE] [--pipeline P]
+    python -m curvepatch.benchmarks.startup_probe OUT.json [--example NAME | --patches FILE] [--pipeline P]
                                        [--width W] [--height H] [--samples S]
 
 Does what ``curvepatch render`` does, timing each phase with ``perf_counter``:
@@ -43,8 +43,8 @@ def main(argv: list[str] | None = None) -> int:
     import moderngl
     import numpy  # noqa: F401
 
-    from renderer import render_command
-    from renderer.offscreen import get_context, render_with_info, save_png
+    from curvepatch.renderer import render_command
+    from curvepatch.renderer.offscreen import get_context, render_with_info, save_png
 
     phases["import"] = time.perf_counter() - t0
 

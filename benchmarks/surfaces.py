@@ -35,7 +35,7 @@ def teapot_path() -> Path:
 
 def teapot_nets() -> np.ndarray:
     """The teapot's 32 bicubic control nets, ``(32, 4, 4, 3)``, read with ``PatchSet.load``."""
-    from geometry import PatchSet
+    from curvepatch.geometry import PatchSet
 
     return np.stack([patch.control_net for patch in PatchSet.load(teapot_path()).patches])
 
@@ -109,7 +109,7 @@ def _geomdl_peer(nets: np.ndarray, n: int, subset: int, reference) -> Peer:
 
 def _patch_rows(ctx: BenchContext, section: Section, case: str, nets: np.ndarray, n: int) -> None:
     """One row: our ``BezierPatch.grid(n, n)`` for every net, against each peer on the same nets."""
-    from geometry.patch import BezierPatch
+    from curvepatch.geometry.patch import BezierPatch
 
     patches = [BezierPatch(net) for net in nets]
     subset = sized(ctx, 512, 4096)
@@ -140,7 +140,7 @@ def patch_grids(ctx: BenchContext) -> Section:
     single = rng.uniform(-1.0, 1.0, (1, 4, 4, 3))
     _patch_rows(ctx, section, "one bicubic patch", single, n)
     # The same call with nothing interleaved: caches and the allocator stay warm between repetitions.
-    from geometry.patch import BezierPatch
+    from curvepatch.geometry.patch import BezierPatch
 
     alone = BezierPatch(single[0])
     section.rows.append(

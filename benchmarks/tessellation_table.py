@@ -1,6 +1,6 @@
 """Surface tessellation figures for docs/surfaces.md: mesh sizes, measured chordal error, bound tightness, grid speed.
 
-Run: ``.venv/bin/python -m benchmarks.tessellation_table`` (the teapot rows need
+Run: ``.venv/bin/python -m curvepatch.benchmarks.tessellation_table`` (the teapot rows need
 ``../shared/data/teapot.txt`` next to the repository; they are left out without it).
 Prints markdown tables:
 
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from geometry import BezierPatch, PatchSet, demo_model, nurbs_sphere
-from geometry.tessellate import second_derivative_bounds
+from curvepatch.geometry import BezierPatch, PatchSet, demo_model, nurbs_sphere
+from curvepatch.geometry.tessellate import second_derivative_bounds
 
 TEAPOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt"
 TOLERANCES = (1e-2, 1e-3)

@@ -22,7 +22,7 @@ percentile of the moving frames).
 
 Needs a display: run it under Xvfb::
 
-    xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m benchmarks.viewer_fps
+    xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m curvepatch.benchmarks.viewer_fps
 
 Options: ``--width/--height`` (default 800 x 600), ``--frames`` per round
 (default 12), ``--rounds`` (default 3), ``--scenes`` (names of built-in
@@ -41,7 +41,7 @@ import time
 
 
 def _scenes(names):
-    from renderer.render_command import builtin_examples, load_example, patch_file_scene
+    from curvepatch.renderer.render_command import builtin_examples, load_example, patch_file_scene
 
     from .surfaces import teapot_path
 
@@ -55,8 +55,8 @@ def _scenes(names):
 def measure(make_scene, pipeline: str, width: int, height: int, frames: int):
     """Seconds of ``frames`` turntable frames (a moving view) and of ``frames`` redraws of a still view
     (full quality), frames drawn while idle, the last draw's stats, the GL renderer."""
-    from renderer.viewer import Viewer
-    from renderer.viewer.app import REFINE_DELAY
+    from curvepatch.renderer.viewer import Viewer
+    from curvepatch.renderer.viewer.app import REFINE_DELAY
 
     with Viewer(make_scene(), width, height, pipeline=pipeline, vsync=False, out=io.StringIO()) as viewer:
         viewer.run_frames(3)  # warm-up: shader compilation, first tessellation
@@ -78,8 +78,8 @@ def measure_drag(make_scene, pipeline: str, width: int, height: int, frames: int
     None when the scene has no editable points. Control points are turned on with the ``C`` toggle."""
     import glfw
 
-    from renderer.viewer import SyntheticInput, Viewer
-    from renderer.viewer.editing import world_points
+    from curvepatch.renderer.viewer import SyntheticInput, Viewer
+    from curvepatch.renderer.viewer.editing import world_points
 
     with Viewer(make_scene(), width, height, pipeline=pipeline, vsync=False, out=io.StringIO()) as viewer:
         events = SyntheticInput(viewer, step=False)
@@ -113,10 +113,10 @@ def main(argv=None) -> int:
     parser.add_argument("--pipelines", nargs="*")
     args = parser.parse_args(argv)
     if not os.environ.get("DISPLAY"):
-        print("viewer_fps: no display; run under Xvfb: xvfb-run -a .venv/bin/python -m benchmarks.viewer_fps",
+        print("viewer_fps: no display; run under Xvfb: xvfb-run -a .venv/bin/python -m curvepatch.benchmarks.viewer_fps",
               file=sys.stderr)
         return 2
-    from renderer.viewer import available_pipelines
+    from curvepatch.renderer.viewer import available_pipelines
 
     pipelines = args.pipelines or available_pipelines()
     scenes = list(_scenes(args.scenes))

@@ -1,6 +1,6 @@
 """Measurements behind the analysis in docs/benchmarks.md: where our time goes, and what a fix would gain.
 
-    python -m benchmarks.whatif
+    python -m curvepatch.benchmarks.whatif
 
 Each block times the code as it is against a variant written here (not in
 the library) or its other methods on the same inputs, checks that they give the same result, and
@@ -41,8 +41,8 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
 
 
 def bernstein_blocks() -> str:
-    from geometry import BezierCurve
-    from geometry.bernstein import bernstein
+    from curvepatch.geometry import BezierCurve
+    from curvepatch.geometry.bernstein import bernstein
 
     t = np.linspace(0.0, 1.0, 1_000_000)
     rng = np.random.default_rng(3)
@@ -68,7 +68,7 @@ def bernstein_blocks() -> str:
 def catmull_rom_horner() -> str:
     from scipy.interpolate import CubicHermiteSpline
 
-    from geometry.catmull_rom import CatmullRomSpline
+    from curvepatch.geometry.catmull_rom import CatmullRomSpline
 
     from .curves import _centripetal_hermite_data
 
@@ -124,7 +124,7 @@ def png_levels() -> str:
 
 
 def grid_cache_state(repeats: int = 25) -> str:
-    from geometry.patch import BezierPatch
+    from curvepatch.geometry.patch import BezierPatch
 
     patch = BezierPatch(np.random.default_rng(2).uniform(-1.0, 1.0, (4, 4, 3)))
     rows = []

@@ -30,7 +30,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from geometry import Quaternion, slerp
+from curvepatch.geometry import Quaternion, slerp
 
 from .camera import Camera
 

@@ -130,7 +130,7 @@ class Camera:
     @property
     def quaternion(self):
         """The orientation as a unit :class:`geometry.Quaternion`."""
-        from geometry import Quaternion
+        from curvepatch.geometry import Quaternion
 
         return Quaternion.from_matrix(self.orientation)
 
@@ -338,7 +338,7 @@ class CameraSpec:
             camera = Camera.look_at(d["eye"], d.get("target", centre), up, **options)
             fit = d.get("fit", False)
         elif "position" in d:
-            from geometry import Quaternion
+            from curvepatch.geometry import Quaternion
 
             camera = Camera.from_pose(d["position"], Quaternion(*d["orientation"]),
                                       d.get("focus_distance", 10.0), **options)

@@ -25,7 +25,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from geometry import GeometryError
+    from curvepatch.geometry import GeometryError
 
     from .consistency import EPS32, NORMAL_ANGLE, bound_factor, format_table, run_checks
     from .context import ContextError, create_context, gl_info

@@ -76,7 +76,7 @@ def format_table(rows: list[CheckRow]) -> str:
 # -- models -------------------------------------------------------------------------------------
 def curve_models(rng: np.random.Generator) -> dict[str, list]:
     """Every curve kind that exists in geometry, as lists of curves of one dimension."""
-    import geometry
+    from curvepatch import geometry
 
     models: dict[str, list] = {}
     models["bezier deg 1-15"] = [geometry.BezierCurve(rng.uniform(-3.5, 3.5, (n + 1, 3))) for n in range(1, 16)]
@@ -106,7 +106,7 @@ def curve_models(rng: np.random.Generator) -> dict[str, list]:
 
 
 def parametric_models() -> dict[str, list]:
-    import geometry
+    from curvepatch import geometry
 
     if not hasattr(geometry, "parametric_presets"):
         return {}
@@ -115,8 +115,8 @@ def parametric_models() -> dict[str, list]:
 
 
 def patch_models(rng: np.random.Generator, teapot: Path | None) -> dict[str, list]:
-    import geometry
-    from geometry.patch import BezierPatch
+    from curvepatch import geometry
+    from curvepatch.geometry.patch import BezierPatch
 
     models: dict[str, list] = {}
     models["bicubic patches"] = [BezierPatch(rng.uniform(-2, 2, (4, 4, 3))) for _ in range(6)]

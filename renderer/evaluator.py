@@ -39,10 +39,10 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from geometry import GeometryError
-from geometry._validate import as_float_array, as_int, as_parameter, positive_scalar, require_finite
-from geometry.tessellate import EDGES
-from shaders import compile_compute, compile_program, preprocess
+from curvepatch.geometry import GeometryError
+from curvepatch.geometry._validate import as_float_array, as_int, as_parameter, positive_scalar, require_finite
+from curvepatch.geometry.tessellate import EDGES
+from curvepatch.shaders import compile_compute, compile_program, preprocess
 
 from .context import gl_info, make_current
 from .gpu_data import (

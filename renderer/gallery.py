@@ -110,7 +110,7 @@ def _world_per_pixel(extent: float, pixels: float = 800.0) -> float:
 
 
 def _cycloid_figure() -> Figure:
-    from geometry import ParametricCurve
+    from curvepatch.geometry import ParametricCurve
 
     curve = ParametricCurve.preset("cycloid")
     t = np.pi / 6 * np.arange(1, 12)  # interior only: the cusps t = 0, 2 pi have zero tangent
@@ -127,7 +127,7 @@ def _cycloid_figure() -> Figure:
 
 
 def _hermite_figure() -> Figure:
-    from geometry import HermiteCurve
+    from curvepatch.geometry import HermiteCurve
 
     p0, p1 = np.array([0.0, 0.0]), np.array([5.0, 1.0])
     m0, m1 = np.array([3.0, 9.0]), np.array([4.5, -4.5])
@@ -167,7 +167,7 @@ def _point_labels(points: np.ndarray, distance: float = 18.0) -> list[Label]:
 
 
 def _bezier_figure(name: str, label: str, control_points) -> Figure:
-    from geometry import BezierCurve, de_casteljau_pyramid
+    from curvepatch.geometry import BezierCurve, de_casteljau_pyramid
 
     points = np.asarray(control_points, dtype=np.float64)
     curve = BezierCurve(points)
@@ -191,7 +191,7 @@ def _bezier_figure(name: str, label: str, control_points) -> Figure:
 
 
 def _rational_figure() -> Figure:
-    from geometry import BezierCurve
+    from curvepatch.geometry import BezierCurve
 
     points = np.array([[0.0, 0.0], [2.0, 3.2], [4.0, 0.0]])
     shapes: list = [Stroke(points, _CONTROL, 2.0)]
@@ -213,7 +213,7 @@ def _rational_figure() -> Figure:
 
 def _uniform_count_for(curve, error: float, limit: int = 4096) -> int:
     """Fewest uniform-in-t vertices whose polyline is within ``error`` of ``curve``."""
-    from geometry import polyline_deviation
+    from curvepatch.geometry import polyline_deviation
 
     for count in range(2, limit + 1):
         t = np.linspace(0.0, 1.0, count)
@@ -223,7 +223,7 @@ def _uniform_count_for(curve, error: float, limit: int = 4096) -> int:
 
 
 def _sampling_figure() -> Figure:
-    from geometry import BezierCurve, polyline_deviation
+    from curvepatch.geometry import BezierCurve, polyline_deviation
 
     # A quintic wave: its bends are sharper than its flanks, so equal steps in t waste vertices.
     curve = BezierCurve([[0.0, 0.0], [1.0, 4.0], [2.0, -4.0], [3.0, 4.0], [4.0, -4.0], [5.0, 0.0]])
@@ -447,7 +447,7 @@ def _index_html(entries: list[dict]) -> str:
 
 def write_gallery(out, size: tuple[int, int] = FIGURE_SIZE, log=None) -> list[Path]:
     """Render every figure into ``out``; returns the written paths (PNGs, then the two indexes)."""
-    from geometry.files import write_atomic
+    from curvepatch.geometry.files import write_atomic
 
     folder = prepare_output(out)
     written: list[Path] = []

@@ -28,8 +28,8 @@ from typing import Sequence
 
 import numpy as np
 
-from geometry import BezierCurve, GeometryError
-from geometry.curve import Curve
+from curvepatch.geometry import BezierCurve, GeometryError
+from curvepatch.geometry.curve import Curve
 
 #: Highest curve degree the GPU kernels take (``CURVEPATCH_MAX_POINTS`` = 32 in the curve programs).
 MAX_CURVE_DEGREE = 31
@@ -213,7 +213,7 @@ def unpack_segments(packed: PackedPrimitives) -> list[BezierCurve]:
 
 def unpack_patches(packed: PackedPrimitives) -> list:
     """The float64 Bezier patches that the packed (rounded) data represents."""
-    from geometry.patch import BezierPatch
+    from curvepatch.geometry.patch import BezierPatch
 
     patches = []
     for index in range(packed.count):

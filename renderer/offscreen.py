@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from geometry.files import write_atomic
+from curvepatch.geometry.files import write_atomic
 
 from .scene import MAX_IMAGE_SIDE, PIPELINES, SceneError, image_side, sample_count
 
@@ -322,7 +322,7 @@ def turntable_cameras(camera, frames: int, axis=(0.0, 1.0, 0.0), keys: int = 4) 
     quaternion slerp, the seed's "representing and blending poses"; the eye
     follows the blended orientation at the focus distance.
     """
-    from geometry import Quaternion, slerp
+    from curvepatch.geometry import Quaternion, slerp
 
     if frames < 1:
         raise SceneError(f"turntable: need at least 1 frame, got {frames}")

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from geometry import de_casteljau_pyramid
+from curvepatch.geometry import de_casteljau_pyramid
 
 from .styles import CombStyle, LineStyle, PointStyle, TangentStyle
 

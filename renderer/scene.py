@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
-import geometry
-from geometry.files import write_atomic
+from curvepatch import geometry
+from curvepatch.geometry.files import write_atomic
 
 from . import scene_fields as F
 from .camera import CameraSpec

@@ -31,9 +31,9 @@ import math
 
 import numpy as np
 
-from geometry import GeometryError
-from geometry._validate import as_int, positive_scalar
-from geometry.tessellate import EDGES, edge_coefficients, second_derivative_bounds
+from curvepatch.geometry import GeometryError
+from curvepatch.geometry._validate import as_int, positive_scalar
+from curvepatch.geometry.tessellate import EDGES, edge_coefficients, second_derivative_bounds
 
 #: Level cap on software rasterizers (llvmpipe output is wrong above ~40).
 SOFTWARE_SAFE_LEVEL = 32

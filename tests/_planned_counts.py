@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 
-from renderer.pipelines.base import CURVE_TOLERANCE_FACTOR
-from renderer.tessellation_levels import patch_counts, segment_count
+from curvepatch.renderer.pipelines.base import CURVE_TOLERANCE_FACTOR
+from curvepatch.renderer.tessellation_levels import patch_counts, segment_count
 
 
 def model_view_projection(camera, size, obj):

@@ -21,8 +21,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-import geometry as G
-from geometry import DomainError, GeometryError
+from curvepatch import geometry as G
+from curvepatch.geometry import DomainError, GeometryError
 
 NAN, INF = math.nan, math.inf
 

@@ -19,7 +19,7 @@ REPO = Path(__file__).resolve().parents[1]
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "quick.json"
     completed = subprocess.run(
-        [sys.executable, "-m", "renderer.cli", "bench", "--quick", "--quiet", "--json", str(out)],
+        [sys.executable, "-m", "curvepatch.renderer.cli", "bench", "--quick", "--quiet", "--json", str(out)],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -38,8 +38,8 @@ def test_quick_bench_exits_cleanly_and_writes_json(quick_run):
 
 
 def test_every_registered_workload_ran_with_rows(quick_run):
-    from benchmarks import workloads  # noqa: F401
-    from benchmarks.harness import WORKLOADS
+    from curvepatch.benchmarks import workloads  # noqa: F401
+    from curvepatch.benchmarks.harness import WORKLOADS
 
     _, out = quick_run
     payload = json.loads(out.read_text())
@@ -69,7 +69,7 @@ def test_every_row_agreed(quick_run):
 
 def test_unknown_workload_name_is_refused_with_the_valid_names():
     completed = subprocess.run(
-        [sys.executable, "-m", "renderer.cli", "bench", "--only", "no_such_workload"],
+        [sys.executable, "-m", "curvepatch.renderer.cli", "bench", "--only", "no_such_workload"],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -84,7 +84,7 @@ def test_host_frame_cost_measures_a_frame_and_restores_moderngl(gl_context):
     it (a later draw renders again)."""
     import moderngl
 
-    from benchmarks.host_frame_cost import _gpu_work_stubbed, _hair_scene, measure
+    from curvepatch.benchmarks.host_frame_cost import _gpu_work_stubbed, _hair_scene, measure
 
     originals = (moderngl.VertexArray.render, moderngl.ComputeShader.run, moderngl.Query.__dict__["primitives"])
     with _gpu_work_stubbed():

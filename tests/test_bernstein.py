@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from geometry import (
+from curvepatch.geometry import (
     GeometryError,
     bernstein,
     bernstein_derivative,

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import BPoly
 
-from geometry import BezierCurve, DomainError, GeometryError, HermiteCurve
+from curvepatch.geometry import BezierCurve, DomainError, GeometryError, HermiteCurve
 
 from ._bezier_exact import exact_derivative, exact_point
 

@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import BSpline
 
-from geometry import BezierCurve, DomainError, GeometryError, circle, circular_arc, polyline_deviation
-from geometry.bspline import BSplineCurve, nurbs_arc, nurbs_circle, periodic_bspline
-from geometry.knots import clamped_knots
+from curvepatch.geometry import BezierCurve, DomainError, GeometryError, circle, circular_arc, polyline_deviation
+from curvepatch.geometry.bspline import BSplineCurve, nurbs_arc, nurbs_circle, periodic_bspline
+from curvepatch.geometry.knots import clamped_knots
 
 from .test_knots import random_knots
 

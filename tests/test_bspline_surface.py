@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import NdBSpline
 
-from geometry import (
+from curvepatch.geometry import (
     DEMO_MODELS,
     BezierCurve,
     BSplineCurve,
@@ -26,7 +26,7 @@ from geometry import (
     ruled,
     surface_of_revolution,
 )
-from geometry.knots import clamped_knots, uniform_knots
+from curvepatch.geometry.knots import clamped_knots, uniform_knots
 
 
 def random_knots(rng, n_control: int, degree: int, clamped: bool) -> np.ndarray:

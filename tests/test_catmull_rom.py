@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from scipy.interpolate import CubicHermiteSpline
 from scipy.integrate import quad
 
-from geometry import BezierCurve, CatmullRomSpline, DomainError, GeometryError
+from curvepatch.geometry import BezierCurve, CatmullRomSpline, DomainError, GeometryError
 
 PARAMETERIZATIONS = ["uniform", "centripetal", "chordal", 0.3]
 MODES = [

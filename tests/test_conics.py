@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from geometry import GeometryError, circle, circular_arc
+from curvepatch.geometry import GeometryError, circle, circular_arc
 
 
 def dense(pieces, count=401):

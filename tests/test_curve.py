@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from geometry import BezierCurve, DomainError, GeometryError, HermiteSpline, circular_arc
+from curvepatch.geometry import BezierCurve, DomainError, GeometryError, HermiteSpline, circular_arc
 
 PARABOLA = BezierCurve([[0.0, 0.0], [1.0, 2.0], [2.0, 0.0]])
 CUSP = BezierCurve([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]])  # P'(1/2) = 0

@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
-import geometry.flatten as flatten_module
-from geometry import (
+import curvepatch.geometry.flatten as flatten_module
+from curvepatch.geometry import (
     BezierCurve,
     chord_distance_bound,
     GeometryError,

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from renderer import gallery
-from renderer.cli import main
+from curvepatch.renderer import gallery
+from curvepatch.renderer.cli import main
 
 EXPECTED = [
     "cycloid",
@@ -32,7 +32,7 @@ def written(tmp_path_factory):
     """Run the command once into a folder that does not exist yet (two levels deep)."""
     out = tmp_path_factory.mktemp("gallery") / "new" / "curves"
     captured = subprocess.run(
-        [sys.executable, "-m", "renderer.cli", "curves", "--out", str(out)],
+        [sys.executable, "-m", "curvepatch.renderer.cli", "curves", "--out", str(out)],
         capture_output=True,
         text=True,
         timeout=120,

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from renderer import cli, consistency
-from renderer.consistency import CheckRow, format_table, run_checks
+from curvepatch.renderer import cli, consistency
+from curvepatch.renderer.consistency import CheckRow, format_table, run_checks
 
 TEAPOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt"
 

@@ -14,12 +14,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.special import comb
 
-import geometry
-from geometry import BezierCurve, GeometryError
-from geometry.patch import BezierPatch
-from renderer.consistency import EPS32
-from renderer.evaluator import GpuEvaluator
-from renderer.gpu_data import GpuLimitError, pack_patches, pack_segments, patch_program_defines, unpack_segments
+from curvepatch import geometry
+from curvepatch.geometry import BezierCurve, GeometryError
+from curvepatch.geometry.patch import BezierPatch
+from curvepatch.renderer.consistency import EPS32
+from curvepatch.renderer.evaluator import GpuEvaluator
+from curvepatch.renderer.gpu_data import GpuLimitError, pack_patches, pack_segments, patch_program_defines, unpack_segments
 
 BOUND = 8 * EPS32  # relative to the data's scale, as in renderer/consistency.py
 
@@ -140,7 +140,7 @@ def test_one_and_100000_curves_in_one_dispatch(ev32):
 
 
 def test_every_thread_writes_and_unwritten_outputs_are_caught(gl_context, ev32):
-    from shaders import compile_compute, preprocess
+    from curvepatch.shaders import compile_compute, preprocess
 
     curve = BezierCurve([[0.0, 0.0], [1.0, 2.0], [3.0, 1.0]])
     for count in (1, 63, 64, 65, 129):
@@ -218,7 +218,7 @@ def test_bicubic_program_gives_the_general_programs_bits(ev32, ev64):
 def test_patch_above_the_programs_capacity_gives_nan(gl_context):
     """A bicubic-sized program (CURVEPATCH_BASIS_POINTS 4) meeting a degree-5 patch writes NaN, not a
     truncated sum (the evaluator never makes that pairing; a pipeline could)."""
-    from shaders import compile_compute
+    from curvepatch.shaders import compile_compute
 
     shader = compile_compute(gl_context, "compute/patches.comp", {"CURVEPATCH_BASIS_POINTS": 4})
     packed = pack_patches([BezierPatch(np.random.default_rng(2).uniform(-1, 1, (6, 4, 3)))])

@@ -7,8 +7,8 @@ import re
 import numpy as np
 import pytest
 
-import shaders
-from shaders import LINE_STRIDE, ShaderError, ShaderLocation, compile_compute, compile_program, preprocess
+from curvepatch import shaders
+from curvepatch.shaders import LINE_STRIDE, ShaderError, ShaderLocation, compile_compute, compile_program, preprocess
 
 
 @pytest.fixture()

@@ -7,15 +7,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import geometry
-from geometry import BezierCurve
-from geometry.patch import BezierPatch
-from geometry.tessellate import edge_coefficients
-from renderer.consistency import EPS32
-from renderer.context import make_current
-from renderer.evaluator import GpuEvaluator
-from renderer.gpu_data import unpack_patches, unpack_segments
-from renderer.tessellation_levels import (
+from curvepatch import geometry
+from curvepatch.geometry import BezierCurve
+from curvepatch.geometry.patch import BezierPatch
+from curvepatch.geometry.tessellate import edge_coefficients
+from curvepatch.renderer.consistency import EPS32
+from curvepatch.renderer.context import make_current
+from curvepatch.renderer.evaluator import GpuEvaluator
+from curvepatch.renderer.gpu_data import unpack_patches, unpack_segments
+from curvepatch.renderer.tessellation_levels import (
     SOFTWARE_SAFE_LEVEL,
     fixed_split,
     patch_counts,
@@ -256,9 +256,9 @@ def test_256_segments_per_edge_is_correct_geometry(ev, teapot_patches):
 def test_compute_pipeline_shared_edges_are_bit_identical(gl_context, teapot_patches):
     """The "compute" render pipeline (render/mesh_patches.comp, grids of PatchSet.segment_counts) evaluates
     its vertices with lib/patch.glsl from grid pairs: shared teapot edges coincide bit for bit there too."""
-    from renderer.pipelines.base import Density, Programs
-    from renderer.pipelines.compute import ComputePipeline
-    from renderer.scene import Scene
+    from curvepatch.renderer.pipelines.base import Density, Programs
+    from curvepatch.renderer.pipelines.compute import ComputePipeline
+    from curvepatch.renderer.scene import Scene
 
     scene = Scene.from_json({"objects": [{"type": "patch_set", "path": str(TEAPOT)}]}, base_dir=TEAPOT.parent)
     surface = ComputePipeline(gl_context, Programs(gl_context)).surface(scene.objects[0])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from geometry import CatmullRomSpline, GeometryError, HairStrands, hair_strands
+from curvepatch.geometry import CatmullRomSpline, GeometryError, HairStrands, hair_strands
 
 
 def test_same_seed_same_strands_and_generator_seeds():

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import CubicHermiteSpline
 
-from geometry import BezierCurve, DomainError, GeometryError, HermiteCurve, HermiteSpline
+from curvepatch.geometry import BezierCurve, DomainError, GeometryError, HermiteCurve, HermiteSpline
 
 
 @st.composite

@@ -13,8 +13,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from geometry import BezierCurve, DomainError, GeometryError, KappaCurve
-from geometry.kappa import (
+from curvepatch.geometry import BezierCurve, DomainError, GeometryError, KappaCurve
+from curvepatch.geometry.kappa import (
     _Problem,
     _solve_block_tridiagonal,
     _solve_tridiagonal,

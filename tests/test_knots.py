@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import BSpline
 
-from geometry import DomainError, GeometryError
-from geometry import knots as K
-from geometry.bernstein import de_casteljau
+from curvepatch.geometry import DomainError, GeometryError
+from curvepatch.geometry import knots as K
+from curvepatch.geometry.bernstein import de_casteljau
 
 
 def random_knots(rng: np.random.Generator, degree: int, n_control: int, clamped: bool) -> np.ndarray:

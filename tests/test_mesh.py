@@ -8,7 +8,7 @@ import struct
 import numpy as np
 import pytest
 
-from geometry import GeometryError, Mesh, load_mesh, load_obj, load_ply, load_stl
+from curvepatch.geometry import GeometryError, Mesh, load_mesh, load_obj, load_ply, load_stl
 
 
 def tetrahedron(with_attributes: bool = True) -> Mesh:
@@ -223,7 +223,7 @@ def test_atomic_writes_get_ordinary_permissions(tmp_path):
     import os
     import stat
 
-    from geometry.files import write_atomic
+    from curvepatch.geometry.files import write_atomic
 
     target = write_atomic(tmp_path / "out.bin", b"data")
     umask = os.umask(0)

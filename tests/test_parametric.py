@@ -17,9 +17,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.special import ellipe
 
-from geometry import DomainError, ExpressionError, GeometryError, ParametricCurve, parametric_presets, polyline_deviation
-from geometry import parametric
-from geometry.expression import parse_expression
+from curvepatch.geometry import DomainError, ExpressionError, GeometryError, ParametricCurve, parametric_presets, polyline_deviation
+from curvepatch.geometry import parametric
+from curvepatch.geometry.expression import parse_expression
 
 
 # -- grammar ------------------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from geometry import GeometryError, ParametricCurve, parametric_presets
+from curvepatch.geometry import GeometryError, ParametricCurve, parametric_presets
 
 RELATIVE_BOUND = 1e-5
 SAMPLES = 1024

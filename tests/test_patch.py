@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 
-from geometry import BezierCurve, BezierPatch, DomainError, GeometryError
+from curvepatch.geometry import BezierCurve, BezierPatch, DomainError, GeometryError
 
 
 # -- independent references ---------------------------------------------------------------------

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from geometry import BezierPatch, GeometryError, PatchSet, load_obj, load_ply, load_stl
-from geometry.tessellate import EDGES, chordal_error_bound, patch_segment_counts
+from curvepatch.geometry import BezierPatch, GeometryError, PatchSet, load_obj, load_ply, load_stl
+from curvepatch.geometry.tessellate import EDGES, chordal_error_bound, patch_segment_counts
 
 #: ``../shared/data/teapot.txt`` relative to the repository root.
 TEAPOT = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "teapot.txt"
@@ -425,7 +425,7 @@ def test_tolerance_counts_are_planned_from_bounds_kept_across_tolerances(monkeyp
     """segment_counts(tolerance=...) equals each patch's own patch_segment_counts, unified, at any
     tolerance; the tolerance-independent bounds and edge chains are computed once (a re-plan at a new
     tolerance, as the compute and cpu render pipelines do while zooming, evaluates no bound again)."""
-    import geometry.patchset as patchset_module
+    import curvepatch.geometry.patchset as patchset_module
 
     rng = np.random.default_rng(8)
     base = rng.uniform(-1, 1, (4, 4, 3))

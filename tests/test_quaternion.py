@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
-from geometry import DomainError, GeometryError, Quaternion, reflect, slerp
+from curvepatch.geometry import DomainError, GeometryError, Quaternion, reflect, slerp
 
 finite = st.floats(-10.0, 10.0, allow_nan=False)
 components = st.tuples(finite, finite, finite, finite).filter(lambda c: math.hypot(*c) > 1e-3)

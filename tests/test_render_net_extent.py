@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from renderer.camera import Camera
-from renderer.pipelines.gpu_objects import NetExtent, screen_counts
+from curvepatch.renderer.camera import Camera
+from curvepatch.renderer.pipelines.gpu_objects import NetExtent, screen_counts
 
 VIEWPORT = (800, 600)
 
@@ -80,9 +80,9 @@ def test_the_pipeline_takes_the_extent_bound_on_the_examples(gl_context, example
     their nets one by one (that would cost seconds a frame for 100,000 strands); the image equals the one
     drawn with the per-net bound everywhere. (Small objects may still take the per-net path: the NURBS
     sphere's rational bound, for one, is about twice its per-net count.)"""
-    from renderer.offscreen import render
-    from renderer.pipelines.gpu_objects import GpuPrimitives
-    from renderer.render_command import load_example
+    from curvepatch.renderer.offscreen import render
+    from curvepatch.renderer.pipelines.gpu_objects import GpuPrimitives
+    from curvepatch.renderer.render_command import load_example
 
     per_net = GpuPrimitives.screen_segments
     bounded: list[int] = []

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import geometry
-from renderer.camera import Camera, CameraSpec
-from renderer.offscreen import turntable_cameras
-from renderer.scene import OBJECT_KINDS, Scene, SceneError
+from curvepatch import geometry
+from curvepatch.renderer.camera import Camera, CameraSpec
+from curvepatch.renderer.offscreen import turntable_cameras
+from curvepatch.renderer.scene import OBJECT_KINDS, Scene, SceneError
 
 ROOT = Path(__file__).resolve().parent.parent
 TEAPOT = ROOT.parent / "shared" / "data" / "teapot.txt"

@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 from scipy.interpolate import CubicSpline, make_interp_spline
 from scipy.linalg import solve_banded as scipy_solve_banded
 
-from geometry import GeometryError
-from geometry.bspline import BSplineCurve
-from geometry.spline_interpolation import data_parameters, interpolating_bspline, solve_banded
+from curvepatch.geometry import GeometryError
+from curvepatch.geometry.bspline import BSplineCurve
+from curvepatch.geometry.spline_interpolation import data_parameters, interpolating_bspline, solve_banded
 
 PARAMETERIZATIONS = ["chordal", "centripetal", "uniform"]
 

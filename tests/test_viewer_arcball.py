@@ -10,10 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
-from geometry import Quaternion
-from renderer.arcball import (Orbit, cursor_ray, drag_axis_angle, drag_rotation, interpolate, ray_plane, smoothstep,
+from curvepatch.geometry import Quaternion
+from curvepatch.renderer.arcball import (Orbit, cursor_ray, drag_axis_angle, drag_rotation, interpolate, ray_plane, smoothstep,
                               sphere_point)
-from renderer.camera import Camera
+from curvepatch.renderer.camera import Camera
 
 W, H = 800, 600
 

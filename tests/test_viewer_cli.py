@@ -8,8 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from renderer.offscreen import render
-from renderer.scene import Scene
+from curvepatch.renderer.offscreen import render
+from curvepatch.renderer.scene import Scene
 
 from ._render_images import compare, read_png
 
@@ -28,7 +28,7 @@ def curvepatch(*args, env=None, cwd=None) -> subprocess.CompletedProcess:
     environment = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     environment.update(env or {})
     environment["PYTHONPATH"] = str(REPO) + os.pathsep + environment.get("PYTHONPATH", "")
-    return subprocess.run([sys.executable, "-m", "renderer.cli", "view", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "curvepatch.renderer.cli", "view", *args], capture_output=True, text=True,
                           env=environment, cwd=cwd or REPO, timeout=120)
 
 

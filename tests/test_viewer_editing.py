@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
-import geometry
+from curvepatch import geometry
 
-from renderer.scene import Scene
-from renderer.viewer import display
-from renderer.viewer.editing import EditError, Editor, PointRef, world_points
+from curvepatch.renderer.scene import Scene
+from curvepatch.renderer.viewer import display
+from curvepatch.renderer.viewer.editing import EditError, Editor, PointRef, world_points
 
 W, H = 640, 480
 

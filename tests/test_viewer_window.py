@@ -19,13 +19,13 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, Slerp
 
-from geometry import Quaternion
-from renderer.context import gl_info
-from renderer.offscreen import render
-from renderer.scene import Scene
-from renderer.tessellation_levels import safe_level
-from renderer.viewer import SyntheticInput, Viewer, available_pipelines
-from renderer.viewer.app import (MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY, RELOAD_INTERVAL,
+from curvepatch.geometry import Quaternion
+from curvepatch.renderer.context import gl_info
+from curvepatch.renderer.offscreen import render
+from curvepatch.renderer.scene import Scene
+from curvepatch.renderer.tessellation_levels import safe_level
+from curvepatch.renderer.viewer import SyntheticInput, Viewer, available_pipelines
+from curvepatch.renderer.viewer.app import (MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY, RELOAD_INTERVAL,
                                  TRANSITION_SECONDS, TURNTABLE_SPEED, ZOOM_STEP)
 
 from . import _planned_counts as planned

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field, replace
 import moderngl
 import numpy as np
 
-import shaders
+from curvepatch import shaders
 
 from ..camera import Camera
 from ..captions import place

@@ -26,8 +26,8 @@ import math
 import moderngl
 import numpy as np
 
-import geometry
-import shaders
+from curvepatch import geometry
+from curvepatch import shaders
 
 from .base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
                    mat4, set_uniforms)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import geometry
+from curvepatch import geometry
 
 from ..overlays import to_3d
 from .base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,

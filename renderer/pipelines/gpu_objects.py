@@ -36,8 +36,8 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-import geometry
-from geometry.tessellate import _max_norm, _net_bounds
+from curvepatch import geometry
+from curvepatch.geometry.tessellate import _max_norm, _net_bounds
 
 from ..gpu_data import PackedPrimitives, curve_layout, curve_program_defines, pack_patches, pack_segments
 from ..tessellation_levels import segment_count
@@ -371,7 +371,7 @@ def parametric_segments(curve, tolerance: float) -> int:
 def parametric_source(curve, main: str):
     """A shader stage for an expression curve: the curve's GLSL (``parametric_position`` etc.)
     followed by the render stage file ``main`` (``render/parametric.tese`` or ``.comp``)."""
-    import shaders
+    from curvepatch import shaders
 
     text = "#version 430\n" + curve.glsl("parametric") + f'\n#include "{main}"\n'
     return shaders.preprocess(text, name=f"<{main} for {curve!r}>")

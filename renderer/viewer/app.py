@@ -33,7 +33,7 @@ from pathlib import Path
 import glfw
 import numpy as np
 
-from geometry import Quaternion
+from curvepatch.geometry import Quaternion
 
 from ..arcball import Orbit, drag_rotation, interpolate, smoothstep, sphere_point
 from ..camera import look_at_orientation, view_direction
