@@ -46,7 +46,7 @@ echo "== teapot"
 echo "== GL"
 "$venv/bin/python" - <<'PY'
 import os, sys
-from curvepatch.renderer.context import create_context
+from curvepatch.renderer.gpu.context import create_context
 ctx = create_context("egl")
 info = ctx.info
 print(info["GL_VENDOR"], "|", info["GL_RENDERER"], "|", info["GL_VERSION"])

@@ -1,6 +1,6 @@
 """GPU workloads: compute-shader evaluation (6) and rendering (7).
 
-They run on whatever GL 4.3 context ``renderer.context.create_context`` gives
+They run on whatever GL 4.3 context ``renderer.gpu.context.create_context`` gives
 (Mesa llvmpipe on the CI-class machines, a real GPU under
 ``benchmarks/gpu-run.sh``); the context's renderer string is printed with the
 tables, so a software run is never mistaken for a GPU one.
@@ -91,8 +91,8 @@ def _random_nets(count: int, rng: np.random.Generator) -> np.ndarray:
 @workload("gpu_eval", 6, "GPU compute-shader evaluation of bicubic patches vs the CPU grid")
 def gpu_evaluation(ctx: BenchContext) -> Section:
     from curvepatch.geometry.patch import BezierPatch
-    from curvepatch.renderer.context import create_context
-    from curvepatch.renderer.evaluator import GpuEvaluator
+    from curvepatch.renderer.gpu.context import create_context
+    from curvepatch.renderer.gpu.evaluator import GpuEvaluator
 
     gl = create_context()
     renderer = str(gl.info["GL_RENDERER"])
@@ -153,7 +153,7 @@ def uniform_level(scene, level: int):
 
     Above the driver's safe cap the pipeline splits every patch into
     ``S x S`` sub-domain instances, ``S = ceil(level / cap)`` (the split path;
-    see :func:`renderer.tessellation_levels.fixed_split`).
+    see :func:`renderer.gpu.levels.fixed_split`).
     """
     import dataclasses
 
@@ -163,7 +163,7 @@ def uniform_level(scene, level: int):
 
 def _frame_row(ctx: BenchContext, values: dict, scene, side, samples: int, pipeline: str) -> tuple[TableRow, float]:
     """Median frame time of an OffscreenRenderer kept across frames (draw + read-back): (row, seconds)."""
-    from curvepatch.renderer.offscreen import OffscreenRenderer
+    from curvepatch.renderer.output.offscreen import OffscreenRenderer
 
     width, height = side if isinstance(side, tuple) else (side, side)
     with OffscreenRenderer(scene, width, height, samples, pipeline) as offscreen:
@@ -188,7 +188,7 @@ def _frame_row(ctx: BenchContext, values: dict, scene, side, samples: int, pipel
 
 def _teapot_scene(copies: int = 1):
     """``copies`` teapots on a square grid in the xy plane (z up), each a patch_set object."""
-    from curvepatch.renderer.render_command import patch_file_scene
+    from curvepatch.renderer.scene.builtin import patch_file_scene
 
     from .surfaces import teapot_path
 
@@ -206,9 +206,9 @@ def _teapot_scene(copies: int = 1):
 
 @workload("render", 7, "Rendering: frame times by pipeline, level, MSAA and object count")
 def rendering(ctx: BenchContext) -> Section:
-    from curvepatch.renderer.offscreen import get_context
-    from curvepatch.renderer.render_command import load_example
-    from curvepatch.renderer.scene import PIPELINES
+    from curvepatch.renderer.output.offscreen import get_context
+    from curvepatch.renderer.scene.builtin import load_example
+    from curvepatch.renderer.scene.scene import PIPELINES
 
     renderer = str(get_context(None).info["GL_RENDERER"])
     section = Section("render", "Rendering: frame times by pipeline, level, MSAA and object count")
@@ -232,7 +232,7 @@ def rendering(ctx: BenchContext) -> Section:
     for pipeline in sized(ctx, PIPELINES[:1], PIPELINES):
         section.rows.append(_frame_row(ctx, {"scene": "demo gallery"}, demo, demo_side, 4, pipeline)[0])
         ctx.progress(section)
-    from curvepatch.renderer.scene import Scene
+    from curvepatch.renderer.scene.scene import Scene
 
     for strands in sized(ctx, (1_000,), (10_000, 100_000)):
         hair = Scene()

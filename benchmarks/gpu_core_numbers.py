@@ -102,10 +102,10 @@ def main(argv: list[str] | None = None) -> None:
 
     from curvepatch.geometry import BezierCurve, PatchSet
     from curvepatch.geometry.patch import BezierPatch
-    from curvepatch.renderer.consistency import run_checks
-    from curvepatch.renderer.context import create_context, gl_info
-    from curvepatch.renderer.evaluator import GpuEvaluator
-    from curvepatch.renderer.gpu_data import patch_program_defines
+    from curvepatch.renderer.gpu.consistency import run_checks
+    from curvepatch.renderer.gpu.context import create_context, gl_info
+    from curvepatch.renderer.gpu.evaluator import GpuEvaluator
+    from curvepatch.renderer.gpu.packing import patch_program_defines
 
     ctx = create_context("egl")
     info = gl_info(ctx)

@@ -34,8 +34,8 @@ def main(argv: list[str] | None = None) -> int:
     from curvepatch import renderer
     from curvepatch.geometry import BezierCurve
     from curvepatch.geometry.patch import BezierPatch
-    from curvepatch.renderer.context import create_context
-    from curvepatch.renderer.evaluator import GpuEvaluator
+    from curvepatch.renderer.gpu.context import create_context
+    from curvepatch.renderer.gpu.evaluator import GpuEvaluator
 
     print(f"tree: {renderer.__file__}")
     gl = create_context()

@@ -20,7 +20,7 @@ GPU); the fps ceiling column is 1000 / that. The last column is one frame
 whose CPU-planned meshes (compute and cpu pipelines) are all re-planned, as
 when the view comes closer than their margin. The "per-net split" rows force the tessellation pipeline's
 sub-domain decision through the per-net bound (what it did before
-:class:`renderer.pipelines.gpu_objects.NetExtent`), for comparison.
+:class:`renderer.pipelines.control_buffers.NetExtent`), for comparison.
 
     .venv/bin/python -m curvepatch.benchmarks.host_frame_cost [--frames 5] [--size 800x600]
 
@@ -51,7 +51,7 @@ def _patch_scene(directory: Path, copies: int = 32):
     """One patch_set object of ``copies`` teapots (32 patches each), laid out as :func:`benchmarks.gpu._teapot_scene`
     lays out its ``copies`` objects, from a saved patch file."""
     from curvepatch import geometry
-    from curvepatch.renderer.render_command import patch_file_scene
+    from curvepatch.renderer.scene.builtin import patch_file_scene
 
     from .surfaces import teapot_path
 
@@ -68,7 +68,7 @@ def _patch_scene(directory: Path, copies: int = 32):
 
 
 def _hair_scene(strands: int = 100_000):
-    from curvepatch.renderer.scene import Scene
+    from curvepatch.renderer.scene.scene import Scene
 
     scene = Scene()
     scene.add({"type": "hair", "count": strands})
@@ -129,8 +129,8 @@ def _replan_seconds(offscreen, camera) -> float | None:
 def measure(scene, pipeline: str, size: tuple[int, int], frames: int, per_net: bool) -> dict:
     """Median frame wall time, host time and GL time (seconds) over ``frames`` orbiting frames."""
     from curvepatch.geometry import Quaternion
-    from curvepatch.renderer.offscreen import OffscreenRenderer
-    from curvepatch.renderer.pipelines.gpu_objects import GpuPrimitives
+    from curvepatch.renderer.output.offscreen import OffscreenRenderer
+    from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives
 
     original = GpuPrimitives.screen_subdivisions
     if per_net:
@@ -177,7 +177,7 @@ def main(argv=None) -> int:
     parser.add_argument("--pipelines", nargs="*", default=["tessellation", "compute", "cpu"])
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.lower().split("x"))
-    from curvepatch.renderer.offscreen import get_context
+    from curvepatch.renderer.output.offscreen import get_context
 
     from .gpu import _teapot_scene
 

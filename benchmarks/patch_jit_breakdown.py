@@ -38,7 +38,7 @@ import numpy as np
 from curvepatch import shaders
 from pathlib import Path
 shaders.SHADER_ROOT = Path(sys.argv[1])
-from curvepatch.renderer.context import create_context
+from curvepatch.renderer.gpu.context import create_context
 ctx = create_context("egl")
 start = time.process_time()
 shader = shaders.compile_compute(ctx, "compute/patches.comp", {"CURVEPATCH_BASIS_POINTS": 8})

@@ -95,9 +95,9 @@ def _run_render_process(
 
 @workload("memory", 8, "Memory: GPU upload for the teapot, peak RSS of curvepatch render")
 def memory(ctx: BenchContext) -> Section:
-    from curvepatch.renderer.offscreen import render
-    from curvepatch.renderer.render_command import patch_file_scene
-    from curvepatch.renderer.scene import PIPELINES
+    from curvepatch.renderer.output.offscreen import render
+    from curvepatch.renderer.scene.builtin import patch_file_scene
+    from curvepatch.renderer.scene.scene import PIPELINES
 
     section = Section("memory", "Memory: GPU upload for the teapot, peak RSS of curvepatch render")
     side = sized(ctx, 256, 1024)
@@ -182,7 +182,7 @@ def _startup_row(folder: str, label: str, pipeline: str, runs: int, size: list[s
 
 @workload("startup", 9, "Start-up: curvepatch render as a whole process, by phase")
 def startup(ctx: BenchContext) -> Section:
-    from curvepatch.renderer.scene import PIPELINES
+    from curvepatch.renderer.scene.scene import PIPELINES
 
     section = Section("startup", "Start-up: curvepatch render as a whole process, by phase")
     runs = sized(ctx, 1, 3)

@@ -37,7 +37,7 @@ def _alternate(render_a, render_b, frames: int) -> tuple[float, float]:
 
 
 def _queries(ctx, scene, pipeline: str, size, frames: int) -> tuple[float, float]:
-    from curvepatch.renderer.offscreen import OffscreenRenderer
+    from curvepatch.renderer.output.offscreen import OffscreenRenderer
     from curvepatch.renderer.pipelines.base import PrimitiveCounter
 
     counted = PrimitiveCounter.count
@@ -63,8 +63,8 @@ def _queries(ctx, scene, pipeline: str, size, frames: int) -> tuple[float, float
 
 
 def _captions(ctx, name: str, pipeline: str, size, frames: int) -> tuple[float, float]:
-    from curvepatch.renderer.offscreen import OffscreenRenderer
-    from curvepatch.renderer.render_command import load_example
+    from curvepatch.renderer.output.offscreen import OffscreenRenderer
+    from curvepatch.renderer.scene.builtin import load_example
 
     labelled, bare = load_example(name), load_example(name)
     for obj in bare.objects:
@@ -81,8 +81,8 @@ def main(argv=None) -> int:
     parser.add_argument("--height", type=int, default=800)
     parser.add_argument("--frames", type=int, default=8)
     args = parser.parse_args(argv)
-    from curvepatch.renderer.offscreen import get_context
-    from curvepatch.renderer.render_command import load_example
+    from curvepatch.renderer.output.offscreen import get_context
+    from curvepatch.renderer.scene.builtin import load_example
 
     ctx = get_context("egl")
     size = (args.width, args.height)

@@ -3,7 +3,7 @@
 For each scene (the built-in ``demo``, ``curves`` and ``hair`` and the Utah teapot
 ``--patches`` scene) and each pipeline, it renders once to warm up (shader
 compilation, first tessellation), then ``--repeats`` more times with the
-same :class:`renderer.offscreen.OffscreenRenderer`. It reports the median
+same :class:`renderer.output.offscreen.OffscreenRenderer`. It reports the median
 draw + resolve + readback time and the cold first frame. A cold frame needs
 a fresh process, so it is measured in a child process per configuration.
 A final row renders the demo at 6000 x 4000 (tiles of 2048) to time the
@@ -28,7 +28,7 @@ SCENES = ("demo", "curves", "hair", "teapot")
 
 
 def _scene(name: str):
-    from curvepatch.renderer.render_command import load_example, patch_file_scene
+    from curvepatch.renderer.scene.builtin import load_example, patch_file_scene
 
     from .surfaces import teapot_path
 
@@ -36,7 +36,7 @@ def _scene(name: str):
 
 
 def _measure(scene_name: str, pipeline: str, width: int, height: int, samples: int, repeats: int) -> dict:
-    from curvepatch.renderer.offscreen import OffscreenRenderer
+    from curvepatch.renderer.output.offscreen import OffscreenRenderer
 
     start = time.perf_counter()
     scene = _scene(scene_name)
@@ -80,7 +80,7 @@ def main(argv=None) -> int:
     print("|---|---|---|---|")
     for scene_name, pipeline, result in rows:
         print(f"| {scene_name} | {pipeline} | {result['cold']:.2f} s | {result['warm'] * 1000:.0f} ms |")
-    from curvepatch.renderer.offscreen import render_with_info
+    from curvepatch.renderer.output.offscreen import render_with_info
 
     start = time.perf_counter()
     _, info = render_with_info(_scene("demo"), 6000, 4000, samples=args.samples, backend="egl")

@@ -43,16 +43,16 @@ def main(argv: list[str] | None = None) -> int:
     import moderngl
     import numpy  # noqa: F401
 
-    from curvepatch.renderer import render_command
-    from curvepatch.renderer.offscreen import get_context, render_with_info, save_png
+    from curvepatch.renderer.scene import builtin
+    from curvepatch.renderer.output.offscreen import get_context, render_with_info, save_png
 
     phases["import"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     if args.patches:
-        scene = render_command.patch_file_scene(args.patches)
+        scene = builtin.patch_file_scene(args.patches)
     else:
-        scene = render_command.load_example(args.example or render_command.DEMO)
+        scene = builtin.load_example(args.example or builtin.DEMO)
     phases["scene"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

@@ -41,7 +41,7 @@ import time
 
 
 def _scenes(names):
-    from curvepatch.renderer.render_command import builtin_examples, load_example, patch_file_scene
+    from curvepatch.renderer.scene.builtin import builtin_examples, load_example, patch_file_scene
 
     from .surfaces import teapot_path
 

@@ -1,7 +1,7 @@
 """Expected segment and triangle counts of the tessellation pipeline, from the GPU core's CPU mirror.
 
 The control stages choose levels with the bounds of
-``renderer.tessellation_levels`` (``segment_count`` per curve piece,
+``renderer.gpu.levels`` (``segment_count`` per curve piece,
 ``patch_counts`` per patch, both in pixels through ``projection @ view @ model``).
 From those levels:
 
@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 from curvepatch.renderer.pipelines.base import CURVE_TOLERANCE_FACTOR
-from curvepatch.renderer.tessellation_levels import patch_counts, segment_count
+from curvepatch.renderer.gpu.levels import patch_counts, segment_count
 
 
 def model_view_projection(camera, size, obj):

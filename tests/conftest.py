@@ -99,7 +99,7 @@ def xvfb_display(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def _session_gl_context():
-    from curvepatch.renderer.context import create_context
+    from curvepatch.renderer.gpu.context import create_context
 
     ctx = create_context("egl")
     yield ctx
@@ -113,7 +113,7 @@ def gl_context(_session_gl_context):
     (A test that creates another context, e.g. a window, takes the
     current-context slot; the next test gets this one back.)
     """
-    from curvepatch.renderer.context import make_current
+    from curvepatch.renderer.gpu.context import make_current
 
     make_current(_session_gl_context)
     return _session_gl_context

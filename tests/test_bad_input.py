@@ -596,7 +596,7 @@ def _public_callables() -> set[str]:
     for export in dir(G):
         obj = getattr(G, export)
         module = (getattr(obj, "__module__", None) or "").split(".")
-        if export.startswith("_") or export in NOT_CALLED or module[0] != "geometry" or module[-1] not in AUDITED_MODULES:
+        if export.startswith("_") or export in NOT_CALLED or module[:2] != ["curvepatch", "geometry"] or module[-1] not in AUDITED_MODULES:
             continue
         if not inspect.isclass(obj):
             if callable(obj) and inspect.signature(obj).parameters:

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from curvepatch.renderer import gallery
-from curvepatch.renderer.cli import main
+from curvepatch.renderer.output import figures as gallery
+from curvepatch.renderer.cli.main import main
 
 EXPECTED = [
     "cycloid",
@@ -132,8 +132,8 @@ def test_unwritable_output_fails_before_drawing(tmp_path, monkeypatch, capsys):
 
 def test_configuring_the_command_imports_nothing_heavy():
     code = (
-        "import argparse, sys, renderer.gallery; renderer.gallery.configure(argparse.ArgumentParser()); "
-        "heavy = [m for m in ('moderngl', 'PIL', 'glfw', 'geometry') if m in sys.modules]; "
+        "import argparse, sys, curvepatch.renderer.cli.curves as c; c.configure(argparse.ArgumentParser()); "
+        "heavy = [m for m in ('moderngl', 'PIL', 'glfw', 'curvepatch.geometry', 'numpy') if m in sys.modules]; "
         "sys.exit(1 if heavy else 0)"
     )
     assert subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).parent.parent, timeout=60).returncode == 0

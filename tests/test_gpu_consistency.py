@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from curvepatch.renderer import cli, consistency
-from curvepatch.renderer.consistency import CheckRow, format_table, run_checks
+from curvepatch.renderer.cli import main as cli
+from curvepatch.renderer.gpu import consistency
+from curvepatch.renderer.gpu.consistency import CheckRow, format_table, run_checks
 
 TEAPOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt"
 

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from curvepatch.renderer import context as context_module
-from curvepatch.renderer.context import BACKEND_ENV, ContextError, create_context, gl_info, make_current
+from curvepatch.renderer.gpu import context as context_module
+from curvepatch.renderer.gpu.context import BACKEND_ENV, ContextError, create_context, gl_info, make_current
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -28,7 +28,7 @@ REPO = Path(__file__).resolve().parents[1]
 _CHILD = r"""
 import json, sys
 import numpy as np
-from curvepatch.renderer.context import create_context, gl_info
+from curvepatch.renderer.gpu.context import create_context, gl_info
 ctx = create_context(sys.argv[1])
 shader = ctx.compute_shader('''#version 430
 layout(local_size_x = 8) in;

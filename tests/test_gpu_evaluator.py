@@ -17,11 +17,11 @@ from scipy.special import comb
 from curvepatch import geometry
 from curvepatch.geometry import BezierCurve, GeometryError
 from curvepatch.geometry.patch import BezierPatch
-from curvepatch.renderer.consistency import EPS32
-from curvepatch.renderer.evaluator import GpuEvaluator
-from curvepatch.renderer.gpu_data import GpuLimitError, pack_patches, pack_segments, patch_program_defines, unpack_segments
+from curvepatch.renderer.gpu.consistency import EPS32
+from curvepatch.renderer.gpu.evaluator import GpuEvaluator
+from curvepatch.renderer.gpu.packing import GpuLimitError, pack_patches, pack_segments, patch_program_defines, unpack_segments
 
-BOUND = 8 * EPS32  # relative to the data's scale, as in renderer/consistency.py
+BOUND = 8 * EPS32  # relative to the data's scale, as in renderer/gpu/consistency.py
 
 
 @pytest.fixture()

@@ -16,8 +16,8 @@ import pytest
 
 from curvepatch.geometry import BezierCurve
 from curvepatch.geometry.patch import BezierPatch
-from curvepatch.renderer.evaluator import GpuEvaluator
-from curvepatch.renderer.gpu_data import pack_segments
+from curvepatch.renderer.gpu.evaluator import GpuEvaluator
+from curvepatch.renderer.gpu.packing import pack_segments
 
 
 @pytest.fixture(params=["float32", "float64"])
@@ -110,7 +110,7 @@ def test_shared_dispatch_catches_unwritten_outputs(gl_context):
 def test_batched_packing_matches_each_models_homogeneous_rows():
     """Polynomial lists are packed with one concatenation; the rows must be each model's own
     homogeneous() rows (zero-padded to (x, y, z, w)), for mixed degrees, with rational lists unchanged."""
-    from curvepatch.renderer.gpu_data import curve_layout, pack_patches
+    from curvepatch.renderer.gpu.packing import curve_layout, pack_patches
 
     rng = np.random.default_rng(43)
     curves = [BezierCurve(rng.uniform(-1, 1, (k % 5 + 1, 2))) for k in range(20)]

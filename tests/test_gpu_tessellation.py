@@ -11,11 +11,11 @@ from curvepatch import geometry
 from curvepatch.geometry import BezierCurve
 from curvepatch.geometry.patch import BezierPatch
 from curvepatch.geometry.tessellate import edge_coefficients
-from curvepatch.renderer.consistency import EPS32
-from curvepatch.renderer.context import make_current
-from curvepatch.renderer.evaluator import GpuEvaluator
-from curvepatch.renderer.gpu_data import unpack_patches, unpack_segments
-from curvepatch.renderer.tessellation_levels import (
+from curvepatch.renderer.gpu.consistency import EPS32
+from curvepatch.renderer.gpu.context import make_current
+from curvepatch.renderer.gpu.evaluator import GpuEvaluator
+from curvepatch.renderer.gpu.packing import unpack_patches, unpack_segments
+from curvepatch.renderer.gpu.levels import (
     SOFTWARE_SAFE_LEVEL,
     fixed_split,
     patch_counts,
@@ -258,7 +258,7 @@ def test_compute_pipeline_shared_edges_are_bit_identical(gl_context, teapot_patc
     its vertices with lib/patch.glsl from grid pairs: shared teapot edges coincide bit for bit there too."""
     from curvepatch.renderer.pipelines.base import Density, Programs
     from curvepatch.renderer.pipelines.compute import ComputePipeline
-    from curvepatch.renderer.scene import Scene
+    from curvepatch.renderer.scene.scene import Scene
 
     scene = Scene.from_json({"objects": [{"type": "patch_set", "path": str(TEAPOT)}]}, base_dir=TEAPOT.parent)
     surface = ComputePipeline(gl_context, Programs(gl_context)).surface(scene.objects[0])

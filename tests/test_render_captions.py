@@ -12,10 +12,10 @@ import json
 import numpy as np
 import pytest
 
-from curvepatch.renderer.captions import GAP_EM, PAD, place, rasterize
-from curvepatch.renderer.offscreen import get_context, render
-from curvepatch.renderer.scene import Scene, SceneError
-from curvepatch.renderer.styles import PAPER, Background, parse_color
+from curvepatch.renderer.scene.captions import GAP_EM, PAD, place, rasterize
+from curvepatch.renderer.output.offscreen import get_context, render
+from curvepatch.renderer.scene.scene import Scene, SceneError
+from curvepatch.renderer.scene.styles import PAPER, Background, parse_color
 
 W, H = 160, 120
 #: Orthographic, 1 world unit per pixel, the image centre at the world origin.

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import curvepatch.renderer.offscreen
-from curvepatch.renderer.cli import main
+import curvepatch.renderer.output.offscreen
+from curvepatch.renderer.cli.main import main
 
 from ._render_images import read_png
 
@@ -105,7 +105,7 @@ def _fail_if_rendering(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("rendering started although the input was invalid")
 
-    monkeypatch.setattr(curvepatch.renderer.offscreen.OffscreenRenderer, "__init__", refuse)
+    monkeypatch.setattr(curvepatch.renderer.output.offscreen.OffscreenRenderer, "__init__", refuse)
 
 
 def _unwritable_dir(tmp_path) -> Path:

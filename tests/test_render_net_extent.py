@@ -1,4 +1,4 @@
-"""The object-level screen-count bound (:class:`renderer.pipelines.gpu_objects.NetExtent`) that lets the
+"""The object-level screen-count bound (:class:`renderer.pipelines.control_buffers.NetExtent`) that lets the
 tessellation pipeline skip the per-net bound: it must never be below the per-net counts the GPU's control
 stage computes (:func:`screen_counts`), and it must be tight enough to be taken on real scenes."""
 
@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from curvepatch.renderer.camera import Camera
-from curvepatch.renderer.pipelines.gpu_objects import NetExtent, screen_counts
+from curvepatch.renderer.scene.camera import Camera
+from curvepatch.renderer.pipelines.control_buffers import NetExtent, screen_counts
 
 VIEWPORT = (800, 600)
 
@@ -80,9 +80,9 @@ def test_the_pipeline_takes_the_extent_bound_on_the_examples(gl_context, example
     their nets one by one (that would cost seconds a frame for 100,000 strands); the image equals the one
     drawn with the per-net bound everywhere. (Small objects may still take the per-net path: the NURBS
     sphere's rational bound, for one, is about twice its per-net count.)"""
-    from curvepatch.renderer.offscreen import render
-    from curvepatch.renderer.pipelines.gpu_objects import GpuPrimitives
-    from curvepatch.renderer.render_command import load_example
+    from curvepatch.renderer.output.offscreen import render
+    from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives
+    from curvepatch.renderer.scene.builtin import load_example
 
     per_net = GpuPrimitives.screen_segments
     bounded: list[int] = []

@@ -8,11 +8,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from curvepatch.renderer.context import gl_info
-from curvepatch.renderer.offscreen import OffscreenRenderer, get_context, render, render_with_info, save_png
-from curvepatch.renderer.scene import Scene, SceneError
-from curvepatch.renderer.styles import Background
-from curvepatch.renderer.tessellation_levels import safe_level
+from curvepatch.renderer.gpu.context import gl_info
+from curvepatch.renderer.output.offscreen import OffscreenRenderer, get_context, render, render_with_info, save_png
+from curvepatch.renderer.scene.scene import Scene, SceneError
+from curvepatch.renderer.scene.styles import Background
+from curvepatch.renderer.gpu.levels import safe_level
 
 from . import _planned_counts as planned
 from ._render_images import GOLDEN_DIR, compare, read_png
@@ -58,7 +58,7 @@ def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
     pipelines draw the same segments; and the kernel's counts are the CPU mirror's,
     gpu_objects.screen_counts, to float32 rounding (one group of cubic spans, in table order)."""
     from curvepatch.renderer.pipelines.base import FrameState
-    from curvepatch.renderer.pipelines.gpu_objects import screen_counts
+    from curvepatch.renderer.pipelines.control_buffers import screen_counts
 
     segments = {}
     for pipeline in ("tessellation", "compute"):
@@ -82,7 +82,7 @@ def test_compute_pipeline_plans_a_negative_weight_curve_from_its_object_space_bo
     aside (NaN) and the piece gets the object-space fallback of its sampled curvature, as the CPU
     mirror (gpu_objects.screen_counts) gives NaN there too."""
     from curvepatch.renderer.pipelines.base import FrameState
-    from curvepatch.renderer.pipelines.gpu_objects import screen_counts
+    from curvepatch.renderer.pipelines.control_buffers import screen_counts
 
     scene = _scene({"type": "bezier", "control_points": [[0, 0], [1, 2], [2, 0]], "weights": [1, -0.5, 1]})
     with OffscreenRenderer(scene, 200, 160, samples=1, pipeline="compute", ctx=ctx) as off:
@@ -281,7 +281,7 @@ def test_curve_programs_are_sized_by_degree_and_follow_an_edit_that_raises_it(ct
 def test_sized_curve_programs_draw_what_the_largest_program_draws(ctx, pipeline, monkeypatch):
     """Spare capacity adds no arithmetic: the hair scene's 4-point program and the 32-point one give the
     same pixels."""
-    from curvepatch.renderer.pipelines.gpu_objects import GpuPrimitives
+    from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives
 
     sized = render(EQUIVALENCE_SCENES["hair"](), 160, 120, samples=1, pipeline=pipeline, ctx=ctx)
     monkeypatch.setattr(GpuPrimitives, "curve_defines", lambda self: {"CURVEPATCH_MAX_POINTS": 32})
@@ -340,7 +340,7 @@ COUNTED_SCENE = {
 def test_counts_read_later_are_the_counts_of_that_frame(ctx):
     """``draw(wait_for_counts=False)`` leaves the query counts for :meth:`counted_stats` (the viewer reads
     them for its title only); a frame whose counts nobody read does not disturb the next frame's."""
-    from curvepatch.renderer.offscreen import RenderTarget
+    from curvepatch.renderer.output.offscreen import RenderTarget
     from curvepatch.renderer.pipelines.base import SceneRenderer
 
     scene = _scene(*COUNTED_SCENE["objects"], background="white")
@@ -366,7 +366,7 @@ def test_counts_read_later_are_the_counts_of_that_frame(ctx):
 
 def test_a_released_renderer_hands_its_queries_to_the_next(ctx):
     """moderngl cannot release a query: a viewer cycling pipelines must not create new ones each time."""
-    from curvepatch.renderer.offscreen import RenderTarget
+    from curvepatch.renderer.output.offscreen import RenderTarget
     from curvepatch.renderer.pipelines.base import SceneRenderer
 
     scene = _scene(*COUNTED_SCENE["objects"], background="white")

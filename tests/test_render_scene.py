@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from curvepatch import geometry
-from curvepatch.renderer.camera import Camera, CameraSpec
-from curvepatch.renderer.offscreen import turntable_cameras
-from curvepatch.renderer.scene import OBJECT_KINDS, Scene, SceneError
+from curvepatch.renderer.scene.camera import Camera, CameraSpec
+from curvepatch.renderer.output.offscreen import turntable_cameras
+from curvepatch.renderer.scene.scene import OBJECT_KINDS, Scene, SceneError
 
 ROOT = Path(__file__).resolve().parent.parent
 TEAPOT = ROOT.parent / "shared" / "data" / "teapot.txt"
@@ -371,7 +371,7 @@ def test_every_doc_example_loads():
     assert documented == set(OBJECT_KINDS), f"kinds without a doc example: {set(OBJECT_KINDS) - documented}"
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "renderer" / "examples").glob("*.json"))
+@pytest.mark.parametrize("path", sorted((ROOT / "renderer" / "scene" / "examples").glob("*.json"))
                          + sorted((ROOT / "examples").glob("*.json")), ids=lambda p: p.name)
 def test_shipped_scenes_load(path):
     scene = Scene.load(path)

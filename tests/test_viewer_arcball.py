@@ -1,4 +1,4 @@
-"""The viewer's camera maths (renderer.arcball), without a window: scipy rotations and Camera.project as oracles."""
+"""The viewer's camera maths (renderer.viewer.arcball), without a window: scipy rotations and Camera.project as oracles."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
 from curvepatch.geometry import Quaternion
-from curvepatch.renderer.arcball import (Orbit, cursor_ray, drag_axis_angle, drag_rotation, interpolate, ray_plane, smoothstep,
+from curvepatch.renderer.viewer.arcball import (Orbit, cursor_ray, drag_axis_angle, drag_rotation, interpolate, ray_plane, smoothstep,
                               sphere_point)
-from curvepatch.renderer.camera import Camera
+from curvepatch.renderer.scene.camera import Camera
 
 W, H = 800, 600
 

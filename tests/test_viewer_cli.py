@@ -8,8 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from curvepatch.renderer.offscreen import render
-from curvepatch.renderer.scene import Scene
+from curvepatch.renderer.output.offscreen import render
+from curvepatch.renderer.scene.scene import Scene
 
 from ._render_images import compare, read_png
 

@@ -9,7 +9,7 @@ import pytest
 
 from curvepatch import geometry
 
-from curvepatch.renderer.scene import Scene
+from curvepatch.renderer.scene.scene import Scene
 from curvepatch.renderer.viewer import display
 from curvepatch.renderer.viewer.editing import EditError, Editor, PointRef, world_points
 

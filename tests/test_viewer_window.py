@@ -20,10 +20,10 @@ import pytest
 from scipy.spatial.transform import Rotation, Slerp
 
 from curvepatch.geometry import Quaternion
-from curvepatch.renderer.context import gl_info
-from curvepatch.renderer.offscreen import render
-from curvepatch.renderer.scene import Scene
-from curvepatch.renderer.tessellation_levels import safe_level
+from curvepatch.renderer.gpu.context import gl_info
+from curvepatch.renderer.output.offscreen import render
+from curvepatch.renderer.scene.scene import Scene
+from curvepatch.renderer.gpu.levels import safe_level
 from curvepatch.renderer.viewer import SyntheticInput, Viewer, available_pipelines
 from curvepatch.renderer.viewer.app import (MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY, RELOAD_INTERVAL,
                                  TRANSITION_SECONDS, TURNTABLE_SPEED, ZOOM_STEP)

@@ -13,10 +13,10 @@ scene gives the same image within the golden-image tolerance.
 
 from __future__ import annotations
 
-from .base import SceneRenderer
-from .compute import ComputePipeline
-from .cpu import CpuPipeline
-from .tessellation import TessellationPipeline
+from curvepatch.renderer.pipelines.base import SceneRenderer
+from curvepatch.renderer.pipelines.compute import ComputePipeline
+from curvepatch.renderer.pipelines.cpu import CpuPipeline
+from curvepatch.renderer.pipelines.tessellation import TessellationPipeline
 
 PIPELINE_CLASSES = {
     "tessellation": TessellationPipeline,

@@ -19,7 +19,7 @@ and opacity: overlapping segments, round joins and translucent strokes never
 double-blend. With depth (3D curves, hair), strokes are drawn twice: the
 opaque core writes depth, then the anti-aliased rim blends without writing it.
 All colour output is premultiplied alpha (blend ``ONE, ONE_MINUS_SRC_ALPHA``).
-Captions (an object's ``label``, :mod:`renderer.captions`) come last: their
+Captions (an object's ``label``, :mod:`renderer.scene.captions`) come last: their
 CPU-rasterized masks go through the same layer and composite pass.
 """
 
@@ -34,13 +34,13 @@ import numpy as np
 
 from curvepatch import shaders
 
-from ..camera import Camera
-from ..captions import place
-from ..context import gl_info
-from ..overlays import LineSet, Overlays, curve_overlays, surface_overlays, to_3d
-from ..scene_fields import plural
-from ..styles import LineStyle, srgb_to_linear
-from ..tessellation_levels import safe_level, subdivisions_for
+from curvepatch.renderer.scene.camera import Camera
+from curvepatch.renderer.scene.captions import place
+from curvepatch.renderer.gpu.context import gl_info
+from curvepatch.renderer.scene.overlays import LineSet, Overlays, curve_overlays, surface_overlays, to_3d
+from curvepatch.renderer.scene.fields import plural
+from curvepatch.renderer.scene.styles import LineStyle, srgb_to_linear
+from curvepatch.renderer.gpu.levels import safe_level, subdivisions_for
 
 PREMULTIPLIED = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
 
@@ -546,7 +546,7 @@ class PlannedDrawable:
 class Pipeline:
     """Makes GPU drawables for scene objects. Subclasses: ``tessellation``, ``compute``, ``cpu``.
 
-    ``cap``: the driver's safe tessellation level (:func:`renderer.tessellation_levels.safe_level`);
+    ``cap``: the driver's safe tessellation level (:func:`renderer.gpu.levels.safe_level`);
     uniform mode splits above it, with the same counts in every pipeline.
     """
 
@@ -559,7 +559,7 @@ class Pipeline:
 
     def uniform_split(self, level: int) -> tuple[int, int]:
         """Uniform mode's ``(S, N)`` for ``N = level`` segments per piece / edge: ``S = ceil(N / cap)``
-        sub-domains sharing the ``N`` exactly (:func:`renderer.tessellation_levels.fixed_split`)."""
+        sub-domains sharing the ``N`` exactly (:func:`renderer.gpu.levels.fixed_split`)."""
         return subdivisions_for(level, self.cap), level
 
     def density(self, frame: FrameState, obj, world_points: np.ndarray) -> Density:
@@ -757,7 +757,7 @@ class SceneRenderer:
     """
 
     def __init__(self, ctx: moderngl.Context, scene, pipeline: str = "tessellation"):
-        from . import PIPELINE_CLASSES
+        from curvepatch.renderer.pipelines import PIPELINE_CLASSES
 
         if pipeline not in PIPELINE_CLASSES:
             raise ValueError(f"pipeline: expected one of {', '.join(PIPELINE_CLASSES)}, got {pipeline!r}")
@@ -996,7 +996,7 @@ class SceneRenderer:
         ctx.scissor = None
 
     def _draw_captions(self, framebuffer, frame: FrameState, items: list[_Item]) -> None:
-        """The items' captions (:mod:`renderer.captions`): each mask goes into the layer where it falls in
+        """The items' captions (:mod:`renderer.scene.captions`): each mask goes into the layer where it falls in
         this target, then the composite pass blends it in the label's colour. Masks are uploaded together
         before their composites (an upload into a texture that pending draws read makes the driver wait),
         unless one would overwrite another's pixels before those were composited."""

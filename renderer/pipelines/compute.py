@@ -29,9 +29,9 @@ import numpy as np
 from curvepatch import geometry
 from curvepatch import shaders
 
-from .base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
+from curvepatch.renderer.pipelines.base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
                    mat4, set_uniforms)
-from .gpu_objects import LEVELS_SCREEN, GpuPrimitives, _write, parametric_segments, parametric_source
+from curvepatch.renderer.pipelines.control_buffers import LEVELS_SCREEN, GpuPrimitives, _write, parametric_segments, parametric_source
 
 WORK_GROUP = 64
 #: Largest work-group count in x (GL guarantees 65535); larger dispatches use rows of these.

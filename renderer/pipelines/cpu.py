@@ -17,10 +17,10 @@ import numpy as np
 
 from curvepatch import geometry
 
-from ..overlays import to_3d
-from .base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
+from curvepatch.renderer.scene.overlays import to_3d
+from curvepatch.renderer.pipelines.base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
                    mesh_records, polyline_vertices)
-from .gpu_objects import GpuPrimitives, screen_counts
+from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives, screen_counts
 
 
 def hair_screen_counts(nets: np.ndarray, frame: FrameState, model: np.ndarray, tolerance_px: float) -> np.ndarray:

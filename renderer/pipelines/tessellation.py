@@ -30,9 +30,9 @@ from __future__ import annotations
 
 import moderngl
 
-from ..tessellation_levels import subdivisions_for
-from .base import CurveDrawable, FrameState, Pipeline, SurfaceDrawable, set_uniforms
-from .gpu_objects import LEVELS_FIXED, LEVELS_SCREEN, GpuPrimitives, parametric_segments, parametric_source
+from curvepatch.renderer.gpu.levels import subdivisions_for
+from curvepatch.renderer.pipelines.base import CurveDrawable, FrameState, Pipeline, SurfaceDrawable, set_uniforms
+from curvepatch.renderer.pipelines.control_buffers import LEVELS_FIXED, LEVELS_SCREEN, GpuPrimitives, parametric_segments, parametric_source
 
 
 class TessellationPipeline(Pipeline):

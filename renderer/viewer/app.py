@@ -35,14 +35,14 @@ import numpy as np
 
 from curvepatch.geometry import Quaternion
 
-from ..arcball import Orbit, drag_rotation, interpolate, smoothstep, sphere_point
-from ..camera import look_at_orientation, view_direction
-from ..context import create_context, make_current
-from ..offscreen import RenderTarget, save_png, unpremultiply
-from ..pipelines import PIPELINE_CLASSES, SceneRenderer
-from ..scene import PIPELINES, Scene, SceneError
-from . import display
-from .editing import EditError, Editor
+from curvepatch.renderer.viewer.arcball import Orbit, drag_rotation, interpolate, smoothstep, sphere_point
+from curvepatch.renderer.scene.camera import look_at_orientation, view_direction
+from curvepatch.renderer.gpu.context import create_context, make_current
+from curvepatch.renderer.output.offscreen import RenderTarget, save_png, unpremultiply
+from curvepatch.renderer.pipelines import PIPELINE_CLASSES, SceneRenderer
+from curvepatch.renderer.scene.scene import PIPELINES, Scene, SceneError
+from curvepatch.renderer.viewer import display
+from curvepatch.renderer.viewer.editing import EditError, Editor
 
 #: Seconds between checks of the scene file's modification time.
 RELOAD_INTERVAL = 0.5
@@ -111,7 +111,7 @@ class Viewer:
     samples and :data:`MOTION_TOLERANCE_FACTOR` times the tolerance, then
     redraw at the scene's quality :data:`REFINE_DELAY` seconds after it stops
     (False: every frame at full quality).
-    Raises :class:`renderer.context.ContextError` when no window can be opened.
+    Raises :class:`renderer.gpu.context.ContextError` when no window can be opened.
     """
 
     def __init__(self, scene: Scene, width: int = 800, height: int = 600, pipeline: str | None = None,

@@ -17,10 +17,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..overlays import control_polygon
-from ..scene import CURVE, MAX_UNIFORM_LEVEL
-from ..scene_fields import plural
-from ..styles import CurveStyle, SurfaceStyle
+from curvepatch.renderer.scene.overlays import control_polygon
+from curvepatch.renderer.scene.scene import CURVE, MAX_UNIFORM_LEVEL
+from curvepatch.renderer.scene.fields import plural
+from curvepatch.renderer.scene.styles import CurveStyle, SurfaceStyle
 
 #: ``Z`` cycles the surfaces through these shadings.
 SHADING_CYCLE = ("phong", "zebra", "curvature")

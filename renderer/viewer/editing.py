@@ -12,7 +12,7 @@ buffers in place on the next frame:
   (:meth:`geometry.KappaCurve.moved` / ``inserted`` / ``removed``), which
   keeps a drag interactive;
 * every other kind rebuilds its geometry from the new points through
-  :meth:`renderer.scene.SceneObject.update` (validated like a loaded file).
+  :meth:`renderer.scene.scene.SceneObject.update` (validated like a loaded file).
 
 A drag moves the point in a plane: the object's own plane for 2D points,
 else the plane through the point facing the camera (a view-plane drag).
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..arcball import cursor_ray, ray_plane
+from curvepatch.renderer.viewer.arcball import cursor_ray, ray_plane
 
 #: Parameter keys holding an object's editable points, in lookup order.
 POINT_KEYS = ("control_points", "points", "control_net")

@@ -17,63 +17,8 @@ import sys
 import time
 from pathlib import Path
 
-#: The built-in scene rendered when no scene is given.
-DEMO = "demo"
-EXAMPLES_DIR = Path(__file__).resolve().parent / "examples"
-
-
-def builtin_examples() -> dict[str, Path]:
-    """Built-in example scenes shipped in the package: name -> JSON path."""
-    return {p.stem: p for p in sorted(EXAMPLES_DIR.glob("*.json"))}
-
-
-def example_path(name: str) -> Path:
-    """The path of built-in example ``name``; an unknown name lists the known ones."""
-    from .scene_fields import SceneError
-
-    examples = builtin_examples()
-    if name not in examples:
-        import difflib
-
-        close = difflib.get_close_matches(name, list(examples), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise SceneError(f"--example: unknown example {name!r}{hint}; known examples: {', '.join(examples)}")
-    return examples[name]
-
-
-def load_example(name: str):
-    """The built-in example ``name`` as a :class:`renderer.Scene`."""
-    from .scene import Scene
-
-    return Scene.load(example_path(name))
-
-
-def patch_file_scene(path: str | os.PathLike):
-    """A scene showing one patch file (the teapot text format) with a fitted camera.
-
-    Files in that format are z-up (the Utah teapot's convention), so the
-    camera's up vector is +z.
-    """
-    from .camera import CameraSpec
-    from .scene import Scene
-
-    path = Path(path)
-    scene = Scene(base_dir=path.parent.resolve() if str(path.parent) else Path.cwd())
-    scene.add({"type": "patch_set", "path": str(path.resolve()),
-               "style": {"color": "porcelain", "material": {"specular": 0.5, "shininess": 64}}})
-    scene.camera = CameraSpec({"up": [0.0, 0.0, 1.0], "azimuth_deg": 25.0, "elevation_deg": 18.0})
-    scene.title = path.name
-    return scene
-
-
-def whole_number(text: str) -> int:
-    """An argparse type for counts and sizes: the number itself (its range is checked with the message
-    of the scene format's limit), or an argparse error for text that is not a whole number."""
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-
+from curvepatch.renderer.cli.arguments import whole_number
+from curvepatch.renderer.scene.builtin import DEMO, example_path, load_example, patch_file_scene
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scene", nargs="?", help="scene JSON file (default: the built-in demo)")
@@ -106,7 +51,7 @@ def _fail(message: str) -> int:
 
 
 def _describe(scene) -> str:
-    from .scene_fields import plural
+    from curvepatch.renderer.scene.fields import plural
 
     curves = sum(1 for o in scene.objects if o.is_curve)
     surfaces = len(scene.objects) - curves
@@ -118,7 +63,7 @@ def apply_tessellation(scene, mode: str | None, level: int | None) -> None:
     """``--tessellation MODE`` and ``--level N`` over the scene's settings (``--level`` needs uniform mode)."""
     import dataclasses
 
-    from .scene import SceneError, uniform_level
+    from curvepatch.renderer.scene.scene import SceneError, uniform_level
 
     settings = scene.settings
     mode = mode or settings.tessellation
@@ -129,8 +74,8 @@ def apply_tessellation(scene, mode: str | None, level: int | None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .scene import SceneError, image_side, sample_count, uniform_level
-    from .styles import Background
+    from curvepatch.renderer.scene.scene import SceneError, image_side, sample_count, uniform_level
+    from curvepatch.renderer.scene.styles import Background
 
     sources = [name for name, value in (("SCENE", args.scene), ("--example", args.example),
                                         ("--patches", args.patches)) if value]
@@ -159,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             name = DEMO
         output = args.output or (f"{name}-turntable.gif" if args.turntable else f"{name}.png")
-        from .offscreen import ANIMATION_FORMATS, check_output_path
+        from curvepatch.renderer.output.offscreen import ANIMATION_FORMATS, check_output_path
 
         is_directory = output.endswith(("/", os.sep)) or Path(output).is_dir()
         if is_directory and not args.turntable:
@@ -170,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         if not args.turntable and Path(output).suffix.lower() != ".png":
             raise SceneError(f"-o {output}: the output is a PNG; give a file name ending in .png")
 
-        from .scene import Scene
+        from curvepatch.renderer.scene.scene import Scene
 
         if args.scene:
             scene = Scene.load(args.scene)
@@ -186,8 +131,8 @@ def run(args: argparse.Namespace) -> int:
     except (SceneError, ValueError) as exc:
         return _fail(str(exc))
 
-    from .context import ContextError
-    from .offscreen import ProgressBar, render_turntable, render_with_info, save_animation, save_png
+    from curvepatch.renderer.gpu.context import ContextError
+    from curvepatch.renderer.output.offscreen import ProgressBar, render_turntable, render_with_info, save_animation, save_png
 
     backend = args.backend
     try:

@@ -1,4 +1,4 @@
-"""``curvepatch check``: the CPU-versus-GPU consistency table (renderer/consistency.py).
+"""``curvepatch check``: the CPU-versus-GPU consistency table (renderer/gpu/consistency.py).
 
 Exit status 0 when every row passes, 1 when any fails, 2 for bad arguments
 or no usable GL context. ``configure`` imports nothing heavy, so
@@ -27,8 +27,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from curvepatch.geometry import GeometryError
 
-    from .consistency import EPS32, NORMAL_ANGLE, bound_factor, format_table, run_checks
-    from .context import ContextError, create_context, gl_info
+    from curvepatch.renderer.gpu.consistency import EPS32, NORMAL_ANGLE, bound_factor, format_table, run_checks
+    from curvepatch.renderer.gpu.context import ContextError, create_context, gl_info
 
     if args.samples < 8:
         print("curvepatch check: --samples must be >= 8", file=sys.stderr)

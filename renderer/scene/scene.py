@@ -37,10 +37,10 @@ import numpy as np
 from curvepatch import geometry
 from curvepatch.geometry.files import write_atomic
 
-from . import scene_fields as F
-from .camera import CameraSpec
-from .scene_fields import SceneError
-from .styles import (AUTO_COLORS, DEFAULT_LIGHTS, PAPER, PALETTE, Background, CurveStyle, DirectionalLight, Label,
+from curvepatch.renderer.scene import fields
+from curvepatch.renderer.scene.camera import CameraSpec
+from curvepatch.renderer.scene.fields import SceneError
+from curvepatch.renderer.scene.styles import (AUTO_COLORS, DEFAULT_LIGHTS, PAPER, PALETTE, Background, CurveStyle, DirectionalLight, Label,
                      SurfaceStyle, parse_color, parse_lights)
 
 #: Version of the scene format this code reads and writes.
@@ -96,35 +96,35 @@ class LoadContext:
 
 
 def _points(min_count=1, dimensions=(2, 3)):
-    return lambda v, p, c: F.points(v, p, min_count, dimensions)
+    return lambda v, p, c: fields.points(v, p, min_count, dimensions)
 
 
 def _point(dimensions=(2, 3)):
-    return lambda v, p, c: F.point(v, p, dimensions)
+    return lambda v, p, c: fields.point(v, p, dimensions)
 
 
 def _numbers(min_length=0):
-    return lambda v, p, c: F.numbers_list(v, p, min_length=min_length)
+    return lambda v, p, c: fields.numbers_list(v, p, min_length=min_length)
 
 
 def _number(**bounds):
-    return lambda v, p, c: F.number(v, p, **bounds)
+    return lambda v, p, c: fields.number(v, p, **bounds)
 
 
 def _integer(**bounds):
-    return lambda v, p, c: F.integer(v, p, **bounds)
+    return lambda v, p, c: fields.integer(v, p, **bounds)
 
 
 def _boolean(v, p, c):
-    return F.boolean(v, p)
+    return fields.boolean(v, p)
 
 
 def _string(choices=None):
-    return lambda v, p, c: F.string(v, p, choices)
+    return lambda v, p, c: fields.string(v, p, choices)
 
 
 def _net(dimensions=(3,)):
-    return lambda v, p, c: F.point_grid(v, p, 1, 1, dimensions)
+    return lambda v, p, c: fields.point_grid(v, p, 1, 1, dimensions)
 
 
 def _bezier(params, context):
@@ -142,8 +142,8 @@ def _hermite_spline(params, context):
 def _parameterization(value, path, context):
     """``"uniform"``, ``"chordal"``, ``"centripetal"`` or a number alpha in [0, 1]."""
     if isinstance(value, str):
-        return F.string(value, path, ("uniform", "centripetal", "chordal"))
-    return F.number(value, path, minimum=0.0, maximum=1.0)
+        return fields.string(value, path, ("uniform", "centripetal", "chordal"))
+    return fields.number(value, path, minimum=0.0, maximum=1.0)
 
 
 def _catmull_rom(params, context):
@@ -183,22 +183,22 @@ def _constant(value, path, context):
     """A number or a constant expression string such as ``"2*pi"``."""
     if isinstance(value, str):
         return value
-    return F.number(value, path)
+    return fields.number(value, path)
 
 
 def _domain(value, path, context):
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise SceneError(f'{path}: expected [lo, hi] (numbers or constant expressions like "2*pi")')
-    return [_constant(v, F.join(path, i), context) for i, v in enumerate(value)]
+    return [_constant(v, fields.join(path, i), context) for i, v in enumerate(value)]
 
 
 def _expression(value, path, context):
-    return F.string(value, path)
+    return fields.string(value, path)
 
 
 def _parameters(value, path, context):
-    data = F.mapping(value, path, value.keys() if isinstance(value, Mapping) else ())
-    return {key: _constant(v, F.join(path, key), context) for key, v in data.items()}
+    data = fields.mapping(value, path, value.keys() if isinstance(value, Mapping) else ())
+    return {key: _constant(v, fields.join(path, key), context) for key, v in data.items()}
 
 
 def _parametric(params, context):
@@ -217,7 +217,7 @@ def _parametric(params, context):
 
 
 def _choice(*choices):
-    return lambda v, p, c: F.string(v, p, choices)
+    return lambda v, p, c: fields.string(v, p, choices)
 
 
 OBJECT_KINDS: dict[str, ObjectKind] = {}
@@ -297,7 +297,7 @@ def _kappa(params, context):
 
 
 def _net_weights(v, p, c):
-    return F.number_rows(v, p)
+    return fields.number_rows(v, p)
 
 
 def _bezier_patch(params, context):
@@ -314,7 +314,7 @@ def _patch_set(params, context):
 
 
 def _file_path(value, path, context):
-    text = F.string(value, path)
+    text = fields.string(value, path)
     if not text:
         raise SceneError(f"{path}: expected a file path, got an empty string")
     return text
@@ -423,25 +423,25 @@ class Transform:
 
     @classmethod
     def from_json(cls, value: Any, path: str) -> "Transform":
-        data = F.mapping(value, path, ("translate", "rotate_deg", "scale"))
+        data = fields.mapping(value, path, ("translate", "rotate_deg", "scale"))
         translate = (0.0, 0.0, 0.0)
         if "translate" in data:
-            t = F.point(data["translate"], F.join(path, "translate"), (2, 3))
+            t = fields.point(data["translate"], fields.join(path, "translate"), (2, 3))
             translate = (float(t[0]), float(t[1]), float(t[2]) if t.size == 3 else 0.0)
         rotate = (0.0, 0.0, 0.0)
         if "rotate_deg" in data:
-            rotate = tuple(F.numbers_list(data["rotate_deg"], F.join(path, "rotate_deg"), length=3,
+            rotate = tuple(fields.numbers_list(data["rotate_deg"], fields.join(path, "rotate_deg"), length=3,
                                           what="angles [x, y, z] in degrees").tolist())
         scale = (1.0, 1.0, 1.0)
         if "scale" in data:
             value = data["scale"]
             if isinstance(value, (list, tuple)):
-                s = F.numbers_list(value, F.join(path, "scale"), length=3)
+                s = fields.numbers_list(value, fields.join(path, "scale"), length=3)
                 if np.any(s == 0):
                     raise SceneError(f"{path}.scale: factors must be non-zero, got {s.tolist()}")
                 scale = tuple(s.tolist())
             else:
-                s = F.number(value, F.join(path, "scale"))
+                s = fields.number(value, fields.join(path, "scale"))
                 if s == 0:
                     raise SceneError(f"{path}.scale: must be non-zero")
                 scale = (s, s, s)
@@ -557,8 +557,8 @@ class SceneObject:
         name, the transform and the visibility stay as they are.
         """
         kind = OBJECT_KINDS[self.kind]
-        merged = {**{k: F.to_json(v) for k, v in self.params.items()}, **{k: F.to_json(v) for k, v in params.items()}}
-        data = F.mapping(merged, self.path, kind.keys, required=_required(kind))
+        merged = {**{k: fields.to_json(v) for k, v in self.params.items()}, **{k: fields.to_json(v) for k, v in params.items()}}
+        data = fields.mapping(merged, self.path, kind.keys, required=_required(kind))
         self.params, self.geometry = _kind_geometry(kind, data, self.path, self.context or LoadContext(Path.cwd()))
         self.revision += 1
 
@@ -573,7 +573,7 @@ class SceneObject:
             pts = [c.sample(per_curve) for c in curves]
             style = self.style
             if style.control_polygon is not None or style.control_points is not None:
-                from .overlays import control_polygon
+                from curvepatch.renderer.scene.overlays import control_polygon
 
                 polygon = control_polygon(self)
                 if polygon is not None:
@@ -595,7 +595,7 @@ class SceneObject:
         for key, value in self.params.items():
             if key == "path" and base_dir is not None and self.context is not None:
                 value = _relative_path(self.context.base_dir / value, base_dir)
-            out[key] = F.to_json(value)
+            out[key] = fields.to_json(value)
         transform = self.transform.to_json()
         if transform:
             out["transform"] = transform
@@ -636,7 +636,7 @@ def _kind_geometry(kind: ObjectKind, data: Mapping, path: str, context: LoadCont
     params: dict[str, Any] = {}
     for key, spec in kind.keys.items():
         if key in data:
-            params[key] = spec.read(data[key], F.join(path, key), context)
+            params[key] = spec.read(data[key], fields.join(path, key), context)
     try:
         return params, kind.build(params, context)
     except SceneError:
@@ -653,12 +653,12 @@ def build_object(value: Any, path: str, context: LoadContext, index: int) -> Sce
     """Validate one object of a scene file and build its geometry; ``index`` (its place in the scene)
     picks the palette colour of an object without an explicit one."""
     if not isinstance(value, Mapping):
-        raise SceneError(f"{path}: expected an object with a 'type', got {F._kind(value)}")
+        raise SceneError(f"{path}: expected an object with a 'type', got {fields._kind(value)}")
     if "type" not in value:
         raise SceneError(f"{path}: missing 'type' (one of: {', '.join(OBJECT_KINDS)})")
-    kind_name = F.string(value["type"], F.join(path, "type"), OBJECT_KINDS)
+    kind_name = fields.string(value["type"], fields.join(path, "type"), OBJECT_KINDS)
     kind = OBJECT_KINDS[kind_name]
-    data = F.mapping(value, path, (*COMMON_KEYS, *kind.keys), required=_required(kind))
+    data = fields.mapping(value, path, (*COMMON_KEYS, *kind.keys), required=_required(kind))
     params, built = _kind_geometry(kind, data, path, context)
     style_value = data.get("style", {})
     if isinstance(style_value, Mapping) and style_value.get("construction") not in (None, False) \
@@ -667,26 +667,26 @@ def build_object(value: Any, path: str, context: LoadContext, index: int) -> Sce
                          f"objects only, not '{kind_name}'")
     auto = _color_index(index)
     if kind.category == SURFACE:
-        style = SurfaceStyle.from_json(style_value, F.join(path, "style"), _surface_auto_color(index))
+        style = SurfaceStyle.from_json(style_value, fields.join(path, "style"), _surface_auto_color(index))
     else:
         strands = kind.category == CURVES  # many thin lit strands by default
-        style = CurveStyle.from_json(style_value, F.join(path, "style"),
+        style = CurveStyle.from_json(style_value, fields.join(path, "style"),
                                      parse_color("#6B4A32", "palette") if strands else auto,
                                      "hair" if strands else "flat", 1.5 if strands else 3.0, 0.35 if strands else 0.0)
-    transform = Transform.from_json(data["transform"], F.join(path, "transform")) if "transform" in data \
+    transform = Transform.from_json(data["transform"], fields.join(path, "transform")) if "transform" in data \
         else Transform()
-    name = F.string(data["name"], F.join(path, "name")) if "name" in data else None
-    label = Label.from_json(data["label"], F.join(path, "label")) if "label" in data else None
-    visible = F.boolean(data["visible"], F.join(path, "visible")) if "visible" in data else True
+    name = fields.string(data["name"], fields.join(path, "name")) if "name" in data else None
+    label = Label.from_json(data["label"], fields.join(path, "label")) if "label" in data else None
+    visible = fields.boolean(data["visible"], fields.join(path, "visible")) if "visible" in data else True
     return SceneObject(kind=kind_name, params=params, geometry=built, style=style,
-                       style_json=F.to_json(dict(style_value)) if style_value else {}, name=name, label=label,
-                       label_json=F.to_json(data["label"]) if "label" in data else None,
+                       style_json=fields.to_json(dict(style_value)) if style_value else {}, name=name, label=label,
+                       label_json=fields.to_json(data["label"]) if "label" in data else None,
                        transform=transform, visible=visible, path=path, context=context)
 
 
 def _surface_auto_color(index: int):
     """Surfaces default to softer, slightly desaturated palette tones (they are large areas)."""
-    from .styles import mix
+    from curvepatch.renderer.scene.styles import mix
 
     return mix(_color_index(index), parse_color("porcelain", "palette"), 0.25)
 
@@ -704,7 +704,7 @@ class RenderSettings:
     patch edge ``uniform_level`` segments, whatever its size on screen (the
     same counts in every pipeline; levels above the driver's cap split into
     ``S`` sub-domains that share the count exactly, see
-    :func:`renderer.tessellation_levels.fixed_split`).
+    :func:`renderer.gpu.levels.fixed_split`).
     """
 
     width: int = 1280
@@ -730,28 +730,28 @@ class RenderSettings:
 
     @classmethod
     def from_json(cls, value: Any, path: str = "settings") -> tuple["RenderSettings", dict[str, Any]]:
-        data = F.mapping(value, path, cls.KEYS)
+        data = fields.mapping(value, path, cls.KEYS)
         clean: dict[str, Any] = {}
         for key in ("width", "height"):
             if key in data:
-                clean[key] = image_side(data[key], F.join(path, key))
+                clean[key] = image_side(data[key], fields.join(path, key))
         if "samples" in data:
-            clean["samples"] = sample_count(data["samples"], F.join(path, "samples"))
+            clean["samples"] = sample_count(data["samples"], fields.join(path, "samples"))
         if "pipeline" in data:
-            clean["pipeline"] = F.string(data["pipeline"], F.join(path, "pipeline"), PIPELINES)
+            clean["pipeline"] = fields.string(data["pipeline"], fields.join(path, "pipeline"), PIPELINES)
         if "tolerance_px" in data:
-            clean["tolerance_px"] = F.number(data["tolerance_px"], F.join(path, "tolerance_px"),
+            clean["tolerance_px"] = fields.number(data["tolerance_px"], fields.join(path, "tolerance_px"),
                                              minimum=0.01, maximum=16.0)
         if "tessellation" in data:
-            clean["tessellation"] = F.string(data["tessellation"], F.join(path, "tessellation"), TESSELLATION_MODES)
+            clean["tessellation"] = fields.string(data["tessellation"], fields.join(path, "tessellation"), TESSELLATION_MODES)
         if "uniform_level" in data:
-            clean["uniform_level"] = uniform_level(data["uniform_level"], F.join(path, "uniform_level"))
+            clean["uniform_level"] = uniform_level(data["uniform_level"], fields.join(path, "uniform_level"))
         return cls(**clean), clean
 
 
 def uniform_level(value: Any, name: str) -> int:
     """Segments per curve piece / patch edge in uniform mode: an integer in ``[1, MAX_UNIFORM_LEVEL]``."""
-    return F.integer(value, name, minimum=1, maximum=MAX_UNIFORM_LEVEL)
+    return fields.integer(value, name, minimum=1, maximum=MAX_UNIFORM_LEVEL)
 
 
 def image_side(value: Any, name: str) -> int:
@@ -807,7 +807,7 @@ class Scene:
     def add(self, spec: Mapping[str, Any]) -> SceneObject:
         """Append an object given as a scene-file dictionary; returns it."""
         index = len(self.objects)
-        obj = build_object(F.to_json(dict(spec)), f"objects[{index}]", self.context, index)
+        obj = build_object(fields.to_json(dict(spec)), f"objects[{index}]", self.context, index)
         self.objects.append(obj)
         return obj
 
@@ -853,27 +853,27 @@ class Scene:
     @classmethod
     def from_json(cls, data: Any, base_dir: Path | str | None = None, source: str = "scene") -> "Scene":
         """Build a scene from parsed JSON; relative paths resolve against ``base_dir``."""
-        top = F.mapping(data, "", SCENE_KEYS, required=("objects",))
+        top = fields.mapping(data, "", SCENE_KEYS, required=("objects",))
         if "version" in top:
-            version = F.integer(top["version"], "version")
+            version = fields.integer(top["version"], "version")
             if version != FORMAT_VERSION:
                 raise SceneError(f"version: this curvepatch reads scene format {FORMAT_VERSION}, got {version}")
         scene = cls(base_dir=base_dir)
         if "title" in top:
-            scene.title = F.string(top["title"], "title")
+            scene.title = fields.string(top["title"], "title")
         if "camera" in top:
             scene.camera = CameraSpec.from_json(top["camera"], "camera")
         if "lights" in top:
             scene.lights = parse_lights(top["lights"], "lights")
-            scene._lights_json = F.to_json(top["lights"])
+            scene._lights_json = fields.to_json(top["lights"])
         if "background" in top:
             scene._background = Background.from_json(top["background"], "background")
-            scene._background_json = F.to_json(top["background"])
+            scene._background_json = fields.to_json(top["background"])
         if "settings" in top:
             scene.settings, scene._settings_json = RenderSettings.from_json(top["settings"], "settings")
         objects = top["objects"]
         if not isinstance(objects, (list, tuple)):
-            raise SceneError(f"objects: expected a list of objects, got {F._kind(objects)}")
+            raise SceneError(f"objects: expected a list of objects, got {fields._kind(objects)}")
         for i, item in enumerate(objects):
             scene.objects.append(build_object(item, f"objects[{i}]", scene.context, i))
         return scene

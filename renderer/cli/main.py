@@ -16,11 +16,11 @@ from importlib.metadata import PackageNotFoundError, version
 #: name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("curvepatch.benchmarks.cli", "benchmark workloads against peers and the machine's limits"),
-    "render": ("curvepatch.renderer.render_command", "render a scene, a built-in example or a patch file to PNG"),
-    "examples": ("curvepatch.renderer.examples_command", "list the built-in example scenes"),
-    "view": ("curvepatch.renderer.view_command", "open a scene in the realtime viewer window (orbit, toggles, editing)"),
-    "curves": ("curvepatch.renderer.gallery", "write the seed's curve figures as PNGs drawn from the CPU reference"),
-    "check": ("curvepatch.renderer.check_command", "compare GPU and CPU evaluation of every model kind (exit 1 on any failure)"),
+    "render": ("curvepatch.renderer.cli.render", "render a scene, a built-in example or a patch file to PNG"),
+    "examples": ("curvepatch.renderer.cli.examples", "list the built-in example scenes"),
+    "view": ("curvepatch.renderer.cli.view", "open a scene in the realtime viewer window (orbit, toggles, editing)"),
+    "curves": ("curvepatch.renderer.cli.curves", "write the seed's curve figures as PNGs drawn from the CPU reference"),
+    "check": ("curvepatch.renderer.cli.check", "compare GPU and CPU evaluation of every model kind (exit 1 on any failure)"),
 }
 
 

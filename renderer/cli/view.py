@@ -18,7 +18,7 @@ import os
 import sys
 from pathlib import Path
 
-from .render_command import whole_number
+from curvepatch.renderer.cli.arguments import whole_number
 
 NO_DISPLAY = ("no display to open a window on ({reason}); render images without a window with "
               "`curvepatch render`, or run the viewer under a virtual display: `xvfb-run -a curvepatch view ...`")
@@ -49,15 +49,15 @@ def _fail(message: str) -> int:
 
 
 def _window_failure(error) -> str:
-    """The window backend's line of a :class:`~renderer.context.ContextError` (``window: <reason>``)."""
+    """The window backend's line of a :class:`~renderer.gpu.context.ContextError` (``window: <reason>``)."""
     lines = [line.strip() for line in str(error).splitlines()]
     return next((line for line in lines if line.startswith("window:")), lines[0] if lines else "unknown error")
 
 
 def _load(args):
     """The scene, its file (watched and saved to) or None, and its display name."""
-    from .render_command import DEMO, example_path, load_example, patch_file_scene
-    from .scene import Scene, SceneError
+    from curvepatch.renderer.scene.builtin import DEMO, example_path, load_example, patch_file_scene
+    from curvepatch.renderer.scene.scene import Scene, SceneError
 
     sources = [name for name, value in (("SCENE", args.scene), ("--example", args.example),
                                         ("--patches", args.patches)) if value]
@@ -75,7 +75,7 @@ def _load(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from .scene import SceneError, image_side
+    from curvepatch.renderer.scene.scene import SceneError, image_side
 
     try:
         for name in ("width", "height"):
@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         if args.frames is not None and not 1 <= args.frames <= 100000:
             raise SceneError(f"--frames: expected 1 to 100000 frames, got {args.frames}")
         if args.screenshot:
-            from .offscreen import check_output_path
+            from curvepatch.renderer.output.offscreen import check_output_path
 
             check_output_path(args.screenshot)
             if Path(args.screenshot).suffix.lower() != ".png":
@@ -96,8 +96,8 @@ def run(args: argparse.Namespace) -> int:
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         return _fail(NO_DISPLAY.format(reason="DISPLAY is not set"))
 
-    from .context import ContextError
-    from .viewer import Viewer
+    from curvepatch.renderer.gpu.context import ContextError
+    from curvepatch.renderer.viewer import Viewer
 
     width = args.width or scene.settings.width
     height = args.height or scene.settings.height

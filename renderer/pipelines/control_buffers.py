@@ -2,7 +2,7 @@
 
 The ``tessellation`` and ``compute`` pipelines read curves and patches from
 the storage buffers of ``shaders/lib/buffers.glsl``, packed by
-:mod:`renderer.gpu_data` (binding 0 the primitive table, binding 1 the
+:mod:`renderer.gpu.packing` (binding 0 the primitive table, binding 1 the
 homogeneous control points). The ``cpu`` pipeline binds the patch buffers
 too, for the per-pixel curvature colour. A control-point edit rewrites the
 buffers (``GpuPrimitives.update_*``), it does not rebuild the draw.
@@ -21,7 +21,7 @@ of an object's nets, from maxima gathered once when the object is packed,
 in O(1) per frame. Only where that bound exceeds the cap (a split may be
 needed) are the nets bounded one by one. Curve pieces also keep an object-space *bend bound*
 ``M >= |C''|`` (Wang's ``n (n - 1) max_i |P_(i+2) - 2 P_(i+1) + P_i|`` for
-polynomial pieces, the rational bound of :mod:`renderer.tessellation_levels`
+polynomial pieces, the rational bound of :mod:`renderer.gpu.levels`
 otherwise), the compute pipeline's fallback where no screen-space bound
 exists.
 """
@@ -39,8 +39,8 @@ import numpy as np
 from curvepatch import geometry
 from curvepatch.geometry.tessellate import _max_norm, _net_bounds
 
-from ..gpu_data import PackedPrimitives, curve_layout, curve_program_defines, pack_patches, pack_segments
-from ..tessellation_levels import segment_count
+from curvepatch.renderer.gpu.packing import PackedPrimitives, curve_layout, curve_program_defines, pack_patches, pack_segments
+from curvepatch.renderer.gpu.levels import segment_count
 
 #: Storage binding of the per-segment curve index (hair colour variation).
 SEGMENT_CURVE_BINDING = 5
@@ -251,7 +251,7 @@ class GpuPrimitives:
 
     def curve_defines(self) -> dict[str, int]:
         """Defines that size a curve program for this object's pieces (``CURVEPATCH_MAX_POINTS`` = degree + 1
-        rounded up to 4, 8, 16 or 32; :func:`renderer.gpu_data.curve_program_defines`): a cubic-only object
+        rounded up to 4, 8, 16 or 32; :func:`renderer.gpu.packing.curve_program_defines`): a cubic-only object
         (hair, Catmull-Rom, cubic B-splines) gets the 4-point program. Measured on llvmpipe (2-core
         machine, 800x600): frames 5 to 15% faster than with the 32-point program (hair and demo scenes),
         and the demo's first compute frame, mostly JIT, 0.7 s instead of 2.3 s."""

@@ -40,7 +40,7 @@ SOFTWARE_SAFE_LEVEL = 32
 
 
 def safe_level(info) -> int:
-    """The highest tessellation level to request on this driver (``info``: :class:`renderer.context.GLInfo`)."""
+    """The highest tessellation level to request on this driver (``info``: :class:`renderer.gpu.context.GLInfo`)."""
     if info.is_software:
         return min(SOFTWARE_SAFE_LEVEL, info.max_tess_gen_level)
     return int(info.max_tess_gen_level)

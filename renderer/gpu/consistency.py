@@ -4,7 +4,7 @@ Each row compares one quantity (position, derivative, normal) of one model
 evaluated by one GPU method (``compute`` kernels or the captured
 ``tessellation`` evaluation stage) against the float64 CPU reference
 evaluated from exactly what the GPU saw: the control data rounded to the
-working precision (:func:`renderer.gpu_data.unpack_segments`) at the
+working precision (:func:`renderer.gpu.packing.unpack_segments`) at the
 parameters the GPU used (rounded local parameters; for tessellation the
 captured ``gl_TessCoord``-derived parameters).
 
@@ -193,7 +193,7 @@ def _normal_rows(model, method, gpu, cpu, su, sv, precision) -> list[CheckRow]:
 
 # -- checks ---------------------------------------------------------------------------------------
 def check_curves(ev, name: str, curves: list, samples: int, tess_level: int) -> list[CheckRow]:
-    from .gpu_data import unpack_segments
+    from curvepatch.renderer.gpu.packing import unpack_segments
 
     rows = []
     t = np.linspace(0.0, 1.0, samples)
@@ -259,7 +259,7 @@ def check_parametric(ev, name: str, curves: list, samples: int) -> list[CheckRow
 
 
 def check_patches(ev, name: str, patches: list, samples: int, tess_level: int) -> list[CheckRow]:
-    from .gpu_data import unpack_patches
+    from curvepatch.renderer.gpu.packing import unpack_patches
 
     rng = np.random.default_rng(7)
     u = np.concatenate([[0.0, 1.0, 0.0, 1.0, 0.5, 0.0], rng.uniform(0, 1, samples - 6)])
@@ -317,7 +317,7 @@ def check_patches(ev, name: str, patches: list, samples: int, tess_level: int) -
 def run_checks(ctx, precision: str = "float32", teapot: Path | None = None, samples: int = 64,
                tess_level: int = 8, models: set[str] | None = None, seed: int = 20240601) -> list[CheckRow]:
     """Every check for ``precision`` on ``ctx``; ``models`` restricts to names containing any given word."""
-    from .evaluator import GpuEvaluator
+    from curvepatch.renderer.gpu.evaluator import GpuEvaluator
 
     ev = GpuEvaluator(ctx, precision)
     rng = np.random.default_rng(seed)

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from . import scene_fields as F
-from .scene_fields import SceneError
+from curvepatch.renderer.scene import fields
+from curvepatch.renderer.scene.fields import SceneError
 
 Color = tuple[float, float, float, float]
 
@@ -65,7 +65,7 @@ def parse_color(value: Any, path: str) -> Color:
         if len(digits) == 6:
             digits += "ff"
         return tuple(int(digits[i:i + 2], 16) / 255.0 for i in range(0, 8, 2))  # type: ignore[return-value]
-    components = F.numbers_list(value, path, what="colour components (0..1)")
+    components = fields.numbers_list(value, path, what="colour components (0..1)")
     if components.size not in (3, 4):
         raise SceneError(f"{path}: expected 3 or 4 colour components, got {components.size}")
     if np.any(components < 0) or np.any(components > 1):
@@ -89,15 +89,15 @@ def mix(a: Color, b: Color, t: float) -> Color:
 # -- small readers -------------------------------------------------------------------------
 
 def _optional(data: Mapping, key: str, reader, path: str, default):
-    return reader(data[key], F.join(path, key)) if key in data else default
+    return reader(data[key], fields.join(path, key)) if key in data else default
 
 
 def _width(value, path):
-    return F.number(value, path, minimum=0.25, maximum=256.0)
+    return fields.number(value, path, minimum=0.25, maximum=256.0)
 
 
 def _opacity(value, path):
-    return F.number(value, path, minimum=0.0, maximum=1.0)
+    return fields.number(value, path, minimum=0.0, maximum=1.0)
 
 
 @dataclass(frozen=True)
@@ -115,7 +115,7 @@ class LineStyle:
             return None
         if value is True:
             return default
-        data = F.mapping(value, path, ("color", "width", "opacity"))
+        data = fields.mapping(value, path, ("color", "width", "opacity"))
         return cls(
             color=_optional(data, "color", parse_color, path, default.color),
             width=_optional(data, "width", _width, path, default.width),
@@ -137,10 +137,10 @@ class PointStyle:
             return None
         if value is True:
             return default
-        data = F.mapping(value, path, ("color", "size", "outline"))
+        data = fields.mapping(value, path, ("color", "size", "outline"))
         return cls(
             color=_optional(data, "color", parse_color, path, default.color),
-            size=_optional(data, "size", lambda v, p: F.number(v, p, minimum=1.0, maximum=256.0), path, default.size),
+            size=_optional(data, "size", lambda v, p: fields.number(v, p, minimum=1.0, maximum=256.0), path, default.size),
             outline=_optional(data, "outline", parse_color, path, default.outline),
         )
 
@@ -158,10 +158,10 @@ class ConstructionStyle:
         if value is None or value is False:
             return None
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return cls(t=F.number(value, path, minimum=0.0, maximum=1.0), color=default_color)
-        data = F.mapping(value, path, ("t", "color", "width"), required=("t",))
+            return cls(t=fields.number(value, path, minimum=0.0, maximum=1.0), color=default_color)
+        data = fields.mapping(value, path, ("t", "color", "width"), required=("t",))
         return cls(
-            t=F.number(data["t"], F.join(path, "t"), minimum=0.0, maximum=1.0),
+            t=fields.number(data["t"], fields.join(path, "t"), minimum=0.0, maximum=1.0),
             color=_optional(data, "color", parse_color, path, default_color),
             width=_optional(data, "width", _width, path, 1.25),
         )
@@ -186,11 +186,11 @@ class CombStyle:
             return None
         if value is True:
             return cls(color=default_color)
-        data = F.mapping(value, path, ("color", "scale", "count", "width"))
+        data = fields.mapping(value, path, ("color", "scale", "count", "width"))
         return cls(
             color=_optional(data, "color", parse_color, path, default_color),
-            scale=_optional(data, "scale", lambda v, p: F.number(v, p, positive=True), path, None),
-            count=_optional(data, "count", lambda v, p: F.integer(v, p, minimum=2, maximum=100000), path, 160),
+            scale=_optional(data, "scale", lambda v, p: fields.number(v, p, positive=True), path, None),
+            count=_optional(data, "count", lambda v, p: fields.integer(v, p, minimum=2, maximum=100000), path, 160),
             width=_optional(data, "width", _width, path, 1.0),
         )
 
@@ -214,11 +214,11 @@ class TangentStyle:
             return None
         if value is True:
             return cls(color=default_color)
-        data = F.mapping(value, path, ("color", "count", "scale", "width"))
+        data = fields.mapping(value, path, ("color", "count", "scale", "width"))
         return cls(
             color=_optional(data, "color", parse_color, path, default_color),
-            count=_optional(data, "count", lambda v, p: F.integer(v, p, minimum=1, maximum=10000), path, 9),
-            scale=_optional(data, "scale", lambda v, p: F.number(v, p, positive=True), path, None),
+            count=_optional(data, "count", lambda v, p: fields.integer(v, p, minimum=1, maximum=10000), path, 9),
+            scale=_optional(data, "scale", lambda v, p: fields.number(v, p, positive=True), path, None),
             width=_optional(data, "width", _width, path, 1.5),
         )
 
@@ -253,26 +253,26 @@ class CurveStyle:
     @classmethod
     def from_json(cls, value: Any, path: str, auto_color: Color, shading: str = "flat", width: float = 3.0,
                   color_variation: float = 0.0) -> "CurveStyle":
-        data = F.mapping({} if value is None else value, path, cls.KEYS)
+        data = fields.mapping({} if value is None else value, path, cls.KEYS)
         color = _optional(data, "color", parse_color, path, auto_color)
         overlay = mix(color, parse_color("slate", path), 0.55)
         return cls(
             color=color,
             width=_optional(data, "width", _width, path, width),
             opacity=_optional(data, "opacity", _opacity, path, 1.0),
-            shading=_optional(data, "shading", lambda v, p: F.string(v, p, CURVE_SHADINGS), path, shading),
+            shading=_optional(data, "shading", lambda v, p: fields.string(v, p, CURVE_SHADINGS), path, shading),
             color_variation=_optional(data, "color_variation", _opacity, path, color_variation),
             control_polygon=LineStyle.from_json(
-                data.get("control_polygon"), F.join(path, "control_polygon"),
+                data.get("control_polygon"), fields.join(path, "control_polygon"),
                 LineStyle(color=overlay, width=1.25, opacity=0.8)),
             control_points=PointStyle.from_json(
-                data.get("control_points"), F.join(path, "control_points"),
+                data.get("control_points"), fields.join(path, "control_points"),
                 PointStyle(color=mix(color, parse_color("ink", path), 0.35))),
             construction=ConstructionStyle.from_json(
-                data.get("construction"), F.join(path, "construction"), parse_color("slate", path)),
+                data.get("construction"), fields.join(path, "construction"), parse_color("slate", path)),
             curvature_comb=CombStyle.from_json(
-                data.get("curvature_comb"), F.join(path, "curvature_comb"), mix(color, (1, 1, 1, 1), 0.35)),
-            tangents=TangentStyle.from_json(data.get("tangents"), F.join(path, "tangents"),
+                data.get("curvature_comb"), fields.join(path, "curvature_comb"), mix(color, (1, 1, 1, 1), 0.35)),
+            tangents=TangentStyle.from_json(data.get("tangents"), fields.join(path, "tangents"),
                                             parse_color("crimson", path)),
         )
 
@@ -292,13 +292,13 @@ class Material:
 
     @classmethod
     def from_json(cls, value: Any, path: str) -> "Material":
-        data = F.mapping({} if value is None else value, path, ("ambient", "diffuse", "specular", "shininess"))
-        unit = lambda v, p: F.number(v, p, minimum=0.0, maximum=4.0)  # noqa: E731
+        data = fields.mapping({} if value is None else value, path, ("ambient", "diffuse", "specular", "shininess"))
+        unit = lambda v, p: fields.number(v, p, minimum=0.0, maximum=4.0)  # noqa: E731
         return cls(
             ambient=_optional(data, "ambient", unit, path, cls.ambient),
             diffuse=_optional(data, "diffuse", unit, path, cls.diffuse),
             specular=_optional(data, "specular", unit, path, cls.specular),
-            shininess=_optional(data, "shininess", lambda v, p: F.number(v, p, minimum=1.0, maximum=4096.0),
+            shininess=_optional(data, "shininess", lambda v, p: fields.number(v, p, minimum=1.0, maximum=4096.0),
                                 path, cls.shininess),
         )
 
@@ -318,8 +318,8 @@ class IsolineStyle:
             return None
         if value is True:
             return cls()
-        data = F.mapping(value, path, ("u", "v", "color", "width"))
-        count = lambda v, p: F.integer(v, p, minimum=1, maximum=256)  # noqa: E731
+        data = fields.mapping(value, path, ("u", "v", "color", "width"))
+        count = lambda v, p: fields.integer(v, p, minimum=1, maximum=256)  # noqa: E731
         return cls(
             u=_optional(data, "u", count, path, cls.u),
             v=_optional(data, "v", count, path, cls.v),
@@ -361,27 +361,27 @@ class SurfaceStyle:
 
     @classmethod
     def from_json(cls, value: Any, path: str, auto_color: Color) -> "SurfaceStyle":
-        data = F.mapping({} if value is None else value, path, cls.KEYS)
+        data = fields.mapping({} if value is None else value, path, cls.KEYS)
         color = _optional(data, "color", parse_color, path, auto_color)
         ink = parse_color("ink", path)
         return cls(
             color=color,
             back_color=_optional(data, "back_color", parse_color, path, color),
             opacity=_optional(data, "opacity", _opacity, path, 1.0),
-            shading=_optional(data, "shading", lambda v, p: F.string(v, p, SURFACE_SHADINGS), path, "phong"),
-            material=Material.from_json(data.get("material"), F.join(path, "material")),
-            wireframe=LineStyle.from_json(data.get("wireframe"), F.join(path, "wireframe"),
+            shading=_optional(data, "shading", lambda v, p: fields.string(v, p, SURFACE_SHADINGS), path, "phong"),
+            material=Material.from_json(data.get("material"), fields.join(path, "material")),
+            wireframe=LineStyle.from_json(data.get("wireframe"), fields.join(path, "wireframe"),
                                           LineStyle(color=mix(color, ink, 0.7), width=1.0, opacity=0.6)),
-            isolines=IsolineStyle.from_json(data.get("isolines"), F.join(path, "isolines")),
-            control_net=LineStyle.from_json(data.get("control_net"), F.join(path, "control_net"),
+            isolines=IsolineStyle.from_json(data.get("isolines"), fields.join(path, "isolines")),
+            control_net=LineStyle.from_json(data.get("control_net"), fields.join(path, "control_net"),
                                             LineStyle(color=parse_color("slate", path), width=1.25, opacity=0.85)),
-            control_points=PointStyle.from_json(data.get("control_points"), F.join(path, "control_points"),
+            control_points=PointStyle.from_json(data.get("control_points"), fields.join(path, "control_points"),
                                                 PointStyle(color=parse_color("crimson", path), size=6.0)),
-            zebra_stripes=_optional(data, "zebra_stripes", lambda v, p: F.integer(v, p, minimum=1, maximum=200),
+            zebra_stripes=_optional(data, "zebra_stripes", lambda v, p: fields.integer(v, p, minimum=1, maximum=200),
                                     path, 10),
-            curvature_kind=_optional(data, "curvature_kind", lambda v, p: F.string(v, p, CURVATURE_KINDS), path,
+            curvature_kind=_optional(data, "curvature_kind", lambda v, p: fields.string(v, p, CURVATURE_KINDS), path,
                                      "mean"),
-            curvature_scale=_optional(data, "curvature_scale", lambda v, p: F.number(v, p, positive=True), path,
+            curvature_scale=_optional(data, "curvature_scale", lambda v, p: fields.number(v, p, positive=True), path,
                                       None),
         )
 
@@ -406,17 +406,17 @@ class DirectionalLight:
 
     @classmethod
     def from_json(cls, value: Any, path: str) -> "DirectionalLight":
-        data = F.mapping(value, path, ("direction", "color", "intensity", "space"), required=("direction",))
-        direction = F.point(data["direction"], F.join(path, "direction"), (3,))
+        data = fields.mapping(value, path, ("direction", "color", "intensity", "space"), required=("direction",))
+        direction = fields.point(data["direction"], fields.join(path, "direction"), (3,))
         norm = float(np.linalg.norm(direction))
         if norm == 0:
-            raise SceneError(f"{F.join(path, 'direction')}: must be a non-zero vector")
+            raise SceneError(f"{fields.join(path, 'direction')}: must be a non-zero vector")
         return cls(
             direction=tuple(float(c) for c in direction / norm),  # type: ignore[arg-type]
             color=_optional(data, "color", parse_color, path, (1.0, 1.0, 1.0, 1.0)),
-            intensity=_optional(data, "intensity", lambda v, p: F.number(v, p, minimum=0.0, maximum=16.0),
+            intensity=_optional(data, "intensity", lambda v, p: fields.number(v, p, minimum=0.0, maximum=16.0),
                                 path, 1.0),
-            space=_optional(data, "space", lambda v, p: F.string(v, p, LIGHT_SPACES), path, "view"),
+            space=_optional(data, "space", lambda v, p: fields.string(v, p, LIGHT_SPACES), path, "view"),
         )
 
 
@@ -439,10 +439,10 @@ MAX_LIGHTS = 3
 def parse_lights(value: Any, path: str) -> tuple[DirectionalLight, ...]:
     """``lights``: a list of 1 to 3 directional lights."""
     if not isinstance(value, (list, tuple)):
-        raise SceneError(f"{path}: expected a list of 1 to {MAX_LIGHTS} lights, got {F._kind(value)}")
+        raise SceneError(f"{path}: expected a list of 1 to {MAX_LIGHTS} lights, got {fields._kind(value)}")
     if not 1 <= len(value) <= MAX_LIGHTS:
         raise SceneError(f"{path}: expected 1 to {MAX_LIGHTS} directional lights, got {len(value)}")
-    return tuple(DirectionalLight.from_json(item, F.join(path, i)) for i, item in enumerate(value))
+    return tuple(DirectionalLight.from_json(item, fields.join(path, i)) for i, item in enumerate(value))
 
 
 #: Caption text sizes accepted (pixels: the font's em size).
@@ -470,18 +470,18 @@ class Label:
         if isinstance(value, str):
             return cls(text=cls._text(value, path))
         if not isinstance(value, Mapping):
-            raise SceneError(f'{path}: expected the caption\'s text or {{"text", "color", "size"}}, got {F._kind(value)}')
-        data = F.mapping(value, path, ("text", "color", "size"), required=("text",))
+            raise SceneError(f'{path}: expected the caption\'s text or {{"text", "color", "size"}}, got {fields._kind(value)}')
+        data = fields.mapping(value, path, ("text", "color", "size"), required=("text",))
         return cls(
-            text=cls._text(data["text"], F.join(path, "text")),
+            text=cls._text(data["text"], fields.join(path, "text")),
             color=_optional(data, "color", parse_color, path, None),
-            size=_optional(data, "size", lambda v, p: F.number(v, p, minimum=LABEL_SIZE_RANGE[0],
+            size=_optional(data, "size", lambda v, p: fields.number(v, p, minimum=LABEL_SIZE_RANGE[0],
                                                                maximum=LABEL_SIZE_RANGE[1]), path, cls.size),
         )
 
     @staticmethod
     def _text(value: Any, path: str) -> str:
-        text = F.string(value, path)
+        text = fields.string(value, path)
         if not text.strip():
             raise SceneError(f"{path}: expected the caption's text, got an empty string")
         if len(text) > MAX_LABEL_LENGTH:
@@ -521,8 +521,8 @@ class Background:
         if isinstance(value, str) or (isinstance(value, (list, tuple))):
             color = parse_color(value, path)
             return cls(type="solid", top=color, bottom=color, vignette=0.0)
-        data = F.mapping(value, path, ("type", "top", "bottom", "color", "vignette"))
-        kind = _optional(data, "type", lambda v, p: F.string(v, p, BACKGROUND_TYPES), path, "gradient")
+        data = fields.mapping(value, path, ("type", "top", "bottom", "color", "vignette"))
+        kind = _optional(data, "type", lambda v, p: fields.string(v, p, BACKGROUND_TYPES), path, "gradient")
         if kind == "solid":
             if "top" in data or "bottom" in data:
                 raise SceneError(f"{path}: a solid background takes 'color', not 'top'/'bottom'")
@@ -530,7 +530,7 @@ class Background:
             return cls(type="solid", top=color, bottom=color,
                        vignette=_optional(data, "vignette", _opacity, path, 0.0))
         if "color" in data:
-            raise SceneError(f"{F.join(path, 'color')}: only a solid background takes 'color'; "
+            raise SceneError(f"{fields.join(path, 'color')}: only a solid background takes 'color'; "
                              "a gradient takes 'top' and 'bottom'")
         if kind == "transparent":
             return cls(type="transparent")

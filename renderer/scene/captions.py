@@ -1,6 +1,6 @@
 """Object captions: text rasterized on the CPU, placed under each labelled object's screen box. No GL.
 
-A scene object's optional ``label`` (:class:`renderer.styles.Label`) becomes
+A scene object's optional ``label`` (:class:`renderer.scene.styles.Label`) becomes
 a :class:`Caption`: a coverage mask (Pillow's bundled scalable font,
 anti-aliased, one byte per pixel) and its place in whole-image pixels.
 Placement projects the object's sample points (:meth:`SceneObject.sample_points`,

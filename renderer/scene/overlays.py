@@ -15,7 +15,7 @@ import numpy as np
 
 from curvepatch.geometry import de_casteljau_pyramid
 
-from .styles import CombStyle, LineStyle, PointStyle, TangentStyle
+from curvepatch.renderer.scene.styles import CombStyle, LineStyle, PointStyle, TangentStyle
 
 
 def to_3d(points) -> np.ndarray:
@@ -171,7 +171,7 @@ def tangent_arrows(curves, style: TangentStyle) -> list[np.ndarray]:
 
 
 def curve_overlays(obj) -> Overlays:
-    """Overlays of a curve object per its :class:`~renderer.styles.CurveStyle`."""
+    """Overlays of a curve object per its :class:`~renderer.scene.styles.CurveStyle`."""
     style = obj.style
     out = Overlays()
     polygon = control_polygon(obj) if (style.control_polygon or style.control_points) else None

@@ -9,7 +9,7 @@ renormalized, so composing thousands of drags or turntable steps never
 drifts away from a rotation.
 
 Window coordinates are pixels with the origin top-left and y down (GLFW's
-cursor, :meth:`renderer.camera.Camera.project`); camera coordinates have x
+cursor, :meth:`renderer.scene.camera.Camera.project`); camera coordinates have x
 right, y up and z toward the viewer.
 
 Arcball (Shoemake, "ARCBALL", Graphics Interface 1992): a window point maps
@@ -32,7 +32,7 @@ import numpy as np
 
 from curvepatch.geometry import Quaternion, slerp
 
-from .camera import Camera
+from curvepatch.renderer.scene.camera import Camera
 
 #: Below this ``|a x b|`` the drag is a no-op (or, for opposite points, a half turn).
 _PARALLEL = 1e-12
@@ -117,7 +117,7 @@ class Orbit:
 
     Compared by identity (it holds an array). ``projection``, ``fov_deg`` (perspective, vertical), ``height`` (the
     visible world height, orthographic) and ``near``/``far`` are as in
-    :class:`renderer.camera.Camera`.
+    :class:`renderer.scene.camera.Camera`.
     """
 
     target: np.ndarray

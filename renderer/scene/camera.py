@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from . import scene_fields as F
-from .scene_fields import SceneError
+from curvepatch.renderer.scene import fields
+from curvepatch.renderer.scene.fields import SceneError
 
 PROJECTIONS = ("perspective", "orthographic")
 
@@ -270,7 +270,7 @@ class CameraSpec:
 
     @classmethod
     def from_json(cls, value: Any, path: str = "camera") -> "CameraSpec":
-        data = F.mapping(value, path, Camera.KEYS)
+        data = fields.mapping(value, path, Camera.KEYS)
         if "eye" in data and "position" in data:
             raise SceneError(f"{path}: give either 'eye' (with 'target') or 'position' (with 'orientation'), "
                              "not both")
@@ -281,31 +281,31 @@ class CameraSpec:
         clean: dict[str, Any] = {}
         for key in ("eye", "target", "up", "position"):
             if key in data:
-                clean[key] = F.point(data[key], F.join(path, key), (3,)).tolist()
+                clean[key] = fields.point(data[key], fields.join(path, key), (3,)).tolist()
         if "orientation" in data:
-            q = F.numbers_list(data["orientation"], F.join(path, "orientation"), length=4,
+            q = fields.numbers_list(data["orientation"], fields.join(path, "orientation"), length=4,
                                what="quaternion components [w, x, y, z]")
             if not np.linalg.norm(q) > 0:
                 raise SceneError(f"{path}.orientation: the zero quaternion is not a rotation")
             clean["orientation"] = q.tolist()
         if "projection" in data:
-            clean["projection"] = F.string(data["projection"], F.join(path, "projection"), PROJECTIONS)
+            clean["projection"] = fields.string(data["projection"], fields.join(path, "projection"), PROJECTIONS)
         if "fov_deg" in data:
-            clean["fov_deg"] = F.number(data["fov_deg"], F.join(path, "fov_deg"), minimum=1.0, maximum=170.0)
+            clean["fov_deg"] = fields.number(data["fov_deg"], fields.join(path, "fov_deg"), minimum=1.0, maximum=170.0)
         for key in ("height", "near", "far", "focus_distance"):
             if key in data:
-                clean[key] = F.number(data[key], F.join(path, key), positive=True)
+                clean[key] = fields.number(data[key], fields.join(path, key), positive=True)
         if "near" in clean and "far" in clean and clean["far"] <= clean["near"]:
             raise SceneError(f"{path}.far: must be greater than near ({clean['near']}), got {clean['far']}")
         if "fit" in data:
-            clean["fit"] = F.boolean(data["fit"], F.join(path, "fit"))
+            clean["fit"] = fields.boolean(data["fit"], fields.join(path, "fit"))
         if "margin" in data:
-            clean["margin"] = F.number(data["margin"], F.join(path, "margin"), minimum=0.0, maximum=0.45)
+            clean["margin"] = fields.number(data["margin"], fields.join(path, "margin"), minimum=0.0, maximum=0.45)
         for key in ("azimuth_deg", "elevation_deg"):
             if key in data:
                 if "eye" in data or "position" in data:
-                    raise SceneError(f"{F.join(path, key)}: only for a camera without 'eye'/'position'")
-                clean[key] = F.number(data[key], F.join(path, key), minimum=-360.0, maximum=360.0)
+                    raise SceneError(f"{fields.join(path, key)}: only for a camera without 'eye'/'position'")
+                clean[key] = fields.number(data[key], fields.join(path, key), minimum=-360.0, maximum=360.0)
         if "elevation_deg" in clean and abs(clean["elevation_deg"]) >= 89.9:
             raise SceneError(f"{path}.elevation_deg: must lie strictly between -89.9 and 89.9 (the up vector "
                              "would be parallel to the view)")

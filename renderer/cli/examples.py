@@ -11,7 +11,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .render_command import builtin_examples
+    from curvepatch.renderer.scene.builtin import builtin_examples
 
     examples = builtin_examples()
     width = max(len(name) for name in examples)

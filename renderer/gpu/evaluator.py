@@ -1,7 +1,7 @@
 """GPU evaluation of curves and patches: compute kernels and captured tessellation.
 
 ``GpuEvaluator(ctx, precision="float32")`` evaluates many curves or patches
-in one dispatch from the storage buffers of :mod:`renderer.gpu_data`:
+in one dispatch from the storage buffers of :mod:`renderer.gpu.packing`:
 
 * ``method="compute"``: ``shaders/compute/curves.comp`` / ``patches.comp``
   evaluate at per-sample parameters into a storage buffer.
@@ -19,12 +19,12 @@ evaluated on the piece that holds ``t``, at the local parameter
 ``(t - b_j) / (b_(j+1) - b_j)`` rounded to the working precision.
 Patches and B-spline surfaces take ``(u, v)`` in their own domains.
 
-Programs are sized for the data (:func:`renderer.gpu_data.curve_program_defines`,
-:func:`renderer.gpu_data.patch_program_defines`: bicubic-or-lower patches
+Programs are sized for the data (:func:`renderer.gpu.packing.curve_program_defines`,
+:func:`renderer.gpu.packing.patch_program_defines`: bicubic-or-lower patches
 get tables a quarter the size, which JIT and run faster with the same bits).
 
-Limits and fallbacks: degrees above :data:`renderer.gpu_data.MAX_CURVE_DEGREE`
-(31) or :data:`renderer.gpu_data.MAX_PATCH_DEGREE` (7 per direction) and
+Limits and fallbacks: degrees above :data:`renderer.gpu.packing.MAX_CURVE_DEGREE`
+(31) or :data:`renderer.gpu.packing.MAX_PATCH_DEGREE` (7 per direction) and
 data of more than 3 coordinates raise :class:`GpuLimitError` naming the
 limit; there is no silent CPU fallback. Buffers larger than the driver's
 storage-block limit are split into batches. Empty inputs give empty results.
@@ -44,8 +44,8 @@ from curvepatch.geometry._validate import as_float_array, as_int, as_parameter, 
 from curvepatch.geometry.tessellate import EDGES
 from curvepatch.shaders import compile_compute, compile_program, preprocess
 
-from .context import gl_info, make_current
-from .gpu_data import (
+from curvepatch.renderer.gpu.context import gl_info, make_current
+from curvepatch.renderer.gpu.packing import (
     GpuLimitError,
     PackedPrimitives,
     common_dimension,
@@ -59,7 +59,7 @@ from .gpu_data import (
     precision_dtype,
     surface_layout,
 )
-from .tessellation_levels import fixed_split, patch_counts, safe_level, segment_count, subdivisions_for
+from curvepatch.renderer.gpu.levels import fixed_split, patch_counts, safe_level, segment_count, subdivisions_for
 
 METHODS = ("compute", "tessellation")
 #: Finest tessellation grid ``N`` that ``method="tessellation"`` searches for the requested parameters.
@@ -621,7 +621,7 @@ class GpuEvaluator:
         """Draw every primitive of ``packed`` with ``S`` sub-domains and read the capture.
 
         Fixed: ``level`` segments per piece / edge in all, shared by the ``S``
-        sub-domains (:func:`renderer.tessellation_levels.fixed_split`). With
+        sub-domains (:func:`renderer.gpu.levels.fixed_split`). With
         ``tolerance``: the levels the control stage computes itself (object
         space; ``level`` is then the cap, the largest level of one sub-domain).
         """
@@ -720,7 +720,7 @@ class GpuEvaluator:
         (256 on llvmpipe: 8 x 8 sub-domains of level 32).
         ``tolerance``: object-space chordal error; the control stage computes
         every edge's and the interior's level itself (``lib/tess_levels.glsl``),
-        with ``S`` from the largest count (:mod:`renderer.tessellation_levels`).
+        with ``S`` from the largest count (:mod:`renderer.gpu.levels`).
         ``patches`` as in :meth:`evaluate_patches`; ``capture.primitive``
         indexes the Bezier pieces in ``capture.packed``.
         """

@@ -1,4 +1,4 @@
-"""``curvepatch curves``: the seed's curve figures as PNGs, drawn with pillow from the CPU reference.
+"""The lecture's curve figures as PNGs, drawn with pillow from the CPU reference (``curvepatch curves``).
 
 One PNG per figure plus ``index.html`` (the figures with their captions) and
 ``index.json`` (file, title and each panel's world-to-pixel map
@@ -16,11 +16,9 @@ created if missing and checked to be writable before anything is drawn.
 
 from __future__ import annotations
 
-import argparse
 import io
 import json
 import os
-import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -270,7 +268,7 @@ def build_figures() -> list[Figure]:
 
 # -- drawing ---------------------------------------------------------------------------------------------
 def _rgb(color: str) -> tuple[int, int, int]:
-    from .styles import PALETTE
+    from curvepatch.renderer.scene.styles import PALETTE
 
     text = PALETTE.get(color, color).lstrip("#")
     return tuple(int(text[i : i + 2], 16) for i in (0, 2, 4))  # type: ignore[return-value]
@@ -470,20 +468,3 @@ def write_gallery(out, size: tuple[int, int] = FIGURE_SIZE, log=None) -> list[Pa
         if log is not None:
             log(f"wrote {target}")
     return written
-
-
-# -- command ---------------------------------------------------------------------------------------------------
-def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--out", default="curves", metavar="DIR",
-        help="folder for the PNGs, index.html and index.json (created if missing; default: ./curves)",
-    )
-
-
-def run(args: argparse.Namespace) -> int:
-    try:
-        write_gallery(args.out, log=print)
-    except GalleryError as exc:
-        print(f"curvepatch curves: error: {exc}", file=sys.stderr)
-        return 2
-    return 0

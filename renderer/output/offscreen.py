@@ -27,7 +27,7 @@ import numpy as np
 
 from curvepatch.geometry.files import write_atomic
 
-from .scene import MAX_IMAGE_SIDE, PIPELINES, SceneError, image_side, sample_count
+from curvepatch.renderer.scene.scene import MAX_IMAGE_SIDE, PIPELINES, SceneError, image_side, sample_count
 
 #: Largest tile side drawn at once (bounds the multisampled framebuffer's memory).
 DEFAULT_TILE = 2048
@@ -36,14 +36,14 @@ _CONTEXTS: dict[str, Any] = {}
 
 
 def make_current(ctx) -> None:
-    from .context import make_current as _make_current
+    from curvepatch.renderer.gpu.context import make_current as _make_current
 
     _make_current(ctx)
 
 
 def get_context(backend: str | None = None):
     """A GL 4.3 context for ``backend`` (``None``/``"auto"``: the first that works), cached per process."""
-    from .context import create_context
+    from curvepatch.renderer.gpu.context import create_context
 
     key = backend or "auto"
     ctx = _CONTEXTS.get(key)
@@ -138,7 +138,7 @@ class OffscreenRenderer:
 
     def __init__(self, scene, width=None, height=None, samples=None, pipeline=None, backend=None,
                  tile_size: int | None = None, ctx=None):
-        from .pipelines import SceneRenderer
+        from curvepatch.renderer.pipelines import SceneRenderer
 
         self.scene = scene
         self.width, self.height, self.samples_requested, self.pipeline = _resolve_options(
@@ -216,7 +216,7 @@ def render(scene, width=None, height=None, samples=None, pipeline=None, backend=
     driver's maximum: llvmpipe has 4); ``pipeline`` is ``"tessellation"``,
     ``"compute"`` or ``"cpu"``; ``backend`` picks the GL context
     (``"egl"``, ``"osmesa"``, ``"window"``, default auto). ``camera``
-    overrides the scene's (a :class:`renderer.camera.Camera`). ``tile_size``
+    overrides the scene's (a :class:`renderer.scene.camera.Camera`). ``tile_size``
     forces smaller tiles (tiling is automatic above the driver's limits);
     ``ctx`` renders in an existing moderngl context instead of ``backend``'s.
     """

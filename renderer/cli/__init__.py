@@ -1,0 +1,2 @@
+"""The ``curvepatch`` command line: :mod:`.main` dispatches, one module per command.
+"""
