@@ -44,7 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     import numpy  # noqa: F401
 
     from curvepatch.renderer.scene import builtin
-    from curvepatch.renderer.output.offscreen import get_context, render_with_info, save_png
+    from curvepatch.renderer.output.images import save_png
+    from curvepatch.renderer.output.offscreen import get_context, render_with_info
 
     phases["import"] = time.perf_counter() - t0
 

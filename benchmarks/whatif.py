@@ -16,7 +16,7 @@ prints a markdown table (median of repetitions, interleaved, as in the bench):
    ``geometry.knots.evaluate_taylor``), and scipy's ``CubicHermiteSpline`` on
    the same knots and tangents.
 3. PNG encoding of a rendered demo-sized RGBA image at zlib levels 1, 3 and
-   6 (what ``renderer.output.offscreen.encode_png`` uses).
+   6 (what ``renderer.output.images.encode_png`` uses).
 4. ``BezierPatch.grid(256, 256)`` repeated alone, and with a 50 MB array
    touched between repetitions (cold caches and allocator, as when peers
    run interleaved; only the grid call is timed), counting minor page faults.

@@ -10,7 +10,7 @@ import importlib
 
 #: public name -> module that defines it
 _LAZY_EXPORTS: dict[str, str] = {
-    # -- GPU core: contexts, limits, evaluators (issue 5) --
+    # -- GPU core: contexts, limits, evaluators --
     "create_context": "curvepatch.renderer.gpu.context",
     "gl_info": "curvepatch.renderer.gpu.context",
     "make_current": "curvepatch.renderer.gpu.context",
@@ -19,14 +19,14 @@ _LAZY_EXPORTS: dict[str, str] = {
     "GpuEvaluator": "curvepatch.renderer.gpu.evaluator",
     "TessellationCapture": "curvepatch.renderer.gpu.evaluator",
     "GpuLimitError": "curvepatch.renderer.gpu.packing",
-    # -- rendering: scenes, cameras, pipelines, offscreen output (issue 6) --
+    # -- rendering: scenes, cameras, pipelines, offscreen output and image files --
     "Scene": "curvepatch.renderer.scene.scene",
     "SceneObject": "curvepatch.renderer.scene.scene",
     "SceneError": "curvepatch.renderer.scene.scene",
     "Camera": "curvepatch.renderer.scene.camera",
     "render": "curvepatch.renderer.output.offscreen",
     "render_with_info": "curvepatch.renderer.output.offscreen",
-    "save_png": "curvepatch.renderer.output.offscreen",
+    "save_png": "curvepatch.renderer.output.images",
     "OffscreenRenderer": "curvepatch.renderer.output.offscreen",
     "SceneRenderer": "curvepatch.renderer.pipelines",
 }

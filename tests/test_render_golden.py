@@ -17,7 +17,8 @@ import os
 
 import pytest
 
-from curvepatch.renderer.output.offscreen import get_context, render, save_png
+from curvepatch.renderer.output.images import save_png
+from curvepatch.renderer.output.offscreen import get_context, render
 from curvepatch.renderer.scene.scene import Scene
 
 from ._render_images import GOLDEN_DIR, REGENERATE_ENV, compare, diff_image, read_png

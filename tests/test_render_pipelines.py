@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from curvepatch.renderer.gpu.context import gl_info
-from curvepatch.renderer.output.offscreen import OffscreenRenderer, get_context, render, render_with_info, save_png
+from curvepatch.renderer.output.images import save_png
+from curvepatch.renderer.output.offscreen import OffscreenRenderer, get_context, render, render_with_info
 from curvepatch.renderer.scene.scene import Scene, SceneError
 from curvepatch.renderer.scene.styles import Background
 from curvepatch.renderer.gpu.levels import safe_level

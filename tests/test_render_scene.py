@@ -13,7 +13,7 @@ import pytest
 
 from curvepatch import geometry
 from curvepatch.renderer.scene.camera import Camera, CameraSpec
-from curvepatch.renderer.output.offscreen import turntable_cameras
+from curvepatch.renderer.output.animation import turntable_cameras
 from curvepatch.renderer.scene.scene import OBJECT_KINDS, Scene, SceneError
 
 ROOT = Path(__file__).resolve().parent.parent

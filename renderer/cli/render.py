@@ -104,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             name = DEMO
         output = args.output or (f"{name}-turntable.gif" if args.turntable else f"{name}.png")
-        from curvepatch.renderer.output.offscreen import ANIMATION_FORMATS, check_output_path
+        from curvepatch.renderer.output.animation import ANIMATION_FORMATS
+        from curvepatch.renderer.output.images import check_output_path
 
         is_directory = output.endswith(("/", os.sep)) or Path(output).is_dir()
         if is_directory and not args.turntable:
@@ -132,7 +133,10 @@ def run(args: argparse.Namespace) -> int:
         return _fail(str(exc))
 
     from curvepatch.renderer.gpu.context import ContextError
-    from curvepatch.renderer.output.offscreen import ProgressBar, render_turntable, render_with_info, save_animation, save_png
+    from curvepatch.renderer.output.animation import render_turntable, save_animation
+    from curvepatch.renderer.output.images import save_png
+    from curvepatch.renderer.output.offscreen import render_with_info
+    from curvepatch.renderer.output.progress import ProgressBar
 
     backend = args.backend
     try:

@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         if args.frames is not None and not 1 <= args.frames <= 100000:
             raise SceneError(f"--frames: expected 1 to 100000 frames, got {args.frames}")
         if args.screenshot:
-            from curvepatch.renderer.output.offscreen import check_output_path
+            from curvepatch.renderer.output.images import check_output_path
 
             check_output_path(args.screenshot)
             if Path(args.screenshot).suffix.lower() != ".png":

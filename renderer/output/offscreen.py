@@ -1,4 +1,4 @@
-"""Offscreen rendering to numpy images, PNG/GIF/APNG output, tiling and turntables.
+"""Offscreen rendering to numpy images, tiled above the driver's framebuffer limits.
 
 ``render(scene, width, height, samples, pipeline, backend)`` draws a scene
 into an offscreen multisampled framebuffer, resolves it to RGBA8 and returns
@@ -7,26 +7,19 @@ the tile size (at most the driver's maximum renderbuffer) are drawn tile by
 tile with a projection cropped to each tile and stitched: the result is the
 same image, pixel for pixel up to float rounding, as an untiled render.
 
-``save_png(image, path)`` writes atomically (a temporary file in the target
-directory, then ``os.replace``), so a crash never leaves a partial PNG.
+Writing images is :mod:`~curvepatch.renderer.output.images`; turntables are
+:mod:`~curvepatch.renderer.output.animation`.
 """
 
 from __future__ import annotations
 
-import io
-import math
-import os
-import sys
-import tempfile
 import time
-from dataclasses import dataclass, replace
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from curvepatch.geometry.files import write_atomic
-
+from curvepatch.renderer.output.images import unpremultiply
 from curvepatch.renderer.scene.scene import MAX_IMAGE_SIDE, PIPELINES, SceneError, image_side, sample_count
 
 #: Largest tile side drawn at once (bounds the multisampled framebuffer's memory).
@@ -116,17 +109,6 @@ class RenderTarget:
         for item in (self.fbo, self.resolve_fbo, self.color, self.depth, self.resolve_color):
             if item is not None:
                 item.release()
-
-
-def unpremultiply(image: np.ndarray) -> np.ndarray:
-    """Premultiplied RGBA8 -> straight alpha (what PNG stores): ``rgb = rgb / a``."""
-    alpha = image[..., 3:4].astype(np.float64)
-    rgb = image[..., :3].astype(np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        straight = np.where(alpha > 0, np.round(rgb * 255.0 / alpha), 0.0)
-    out = image.copy()
-    out[..., :3] = np.clip(straight, 0, 255).astype(np.uint8)
-    return out
 
 
 class OffscreenRenderer:
@@ -223,164 +205,5 @@ def render(scene, width=None, height=None, samples=None, pipeline=None, backend=
     return render_with_info(scene, width, height, samples, pipeline, backend, camera, tile_size, ctx)[0]
 
 
-# -- files ---------------------------------------------------------------------------------------------
-
-def check_output_path(path: str | os.PathLike, directory: bool = False) -> Path:
-    """Refuse, before any rendering, an output whose directory is missing or not writable."""
-    path = Path(path)
-    folder = path if directory else (path.parent if str(path.parent) else Path("."))
-    if directory and path.exists() and not path.is_dir():
-        raise SceneError(f"{path}: exists and is not a directory")
-    if not folder.exists():
-        raise SceneError(f"{path}: directory {str(folder)!r} does not exist; create it first")
-    if not folder.is_dir():
-        raise SceneError(f"{path}: {str(folder)!r} is not a directory")
-    # Probe by creating a file: permission bits alone do not tell (root, read-only or virtual filesystems).
-    try:
-        fd, probe = tempfile.mkstemp(prefix=".curvepatch-write-test.", dir=folder)
-    except OSError as exc:
-        raise SceneError(f"{path}: directory {str(folder)!r} is not writable ({exc.strerror or exc})") from None
-    os.close(fd)
-    os.unlink(probe)
-    if not directory and path.is_dir():
-        raise SceneError(f"{path}: is a directory; give a file name such as {path / 'render.png'}")
-    return path
-
-
-def _as_image(image: Any) -> np.ndarray:
-    array = np.asarray(image)
-    if array.dtype != np.uint8 or array.ndim != 3 or array.shape[2] not in (3, 4) or 0 in array.shape:
-        raise ValueError(f"image: expected a uint8 array of shape (H, W, 3 or 4), got {array.dtype} "
-                         f"{array.shape}")
-    return array
-
-
-def _pil(image: np.ndarray):
-    from PIL import Image
-
-    array = _as_image(image)
-    return Image.fromarray(np.ascontiguousarray(array), "RGBA" if array.shape[2] == 4 else "RGB")
-
-
-def encode_png(image) -> bytes:
-    buffer = io.BytesIO()
-    _pil(image).save(buffer, format="PNG", optimize=False, compress_level=6)
-    return buffer.getvalue()
-
-
-def save_png(image, path: str | os.PathLike) -> Path:
-    """Write ``image`` (uint8 ``(H, W, 3|4)``) as a PNG at ``path``, atomically."""
-    path = check_output_path(path)
-    write_atomic(path, encode_png(image))
-    return path
-
-
-ANIMATION_FORMATS = (".png", ".gif", ".apng")
-
-
-def save_animation(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 24.0) -> list[Path]:
-    """Write turntable frames: ``.gif`` / ``.apng`` animations, ``DIR/`` numbered PNGs, or
-    ``.png`` (an animated PNG, which viewers without APNG support show as the first frame).
-
-    Returns the paths written (one file, or one per frame for a directory).
-    """
-    path = Path(path)
-    if str(path).endswith(os.sep) or path.is_dir():
-        check_output_path(path, directory=True)
-        digits = max(4, len(str(len(frames) - 1)))
-        written = []
-        for i, frame in enumerate(frames):
-            target = path / f"frame_{i:0{digits}d}.png"
-            write_atomic(target, encode_png(frame))
-            written.append(target)
-        return written
-    check_output_path(path)
-    suffix = path.suffix.lower()
-    if suffix not in ANIMATION_FORMATS:
-        raise SceneError(f"{path}: turntable output must end in .png, .gif or .apng, or be a directory ending "
-                         "in '/'")
-    images = [_pil(f) for f in frames]
-    buffer = io.BytesIO()
-    duration = int(round(1000.0 / fps))
-    if suffix == ".gif":
-        converted = [im.convert("RGB").quantize(colors=255, method=2, dither=0) for im in images]
-        converted[0].save(buffer, format="GIF", save_all=True, append_images=converted[1:], duration=duration,
-                          loop=0, disposal=2)
-    else:
-        images[0].save(buffer, format="PNG", save_all=True, append_images=images[1:], duration=duration, loop=0)
-    write_atomic(path, buffer.getvalue())
-    return [path]
-
-
-# -- turntables -----------------------------------------------------------------------------------------
-
-def turntable_cameras(camera, frames: int, axis=(0.0, 1.0, 0.0), keys: int = 4) -> list:
-    """``frames`` camera poses orbiting ``camera.target`` once about the world ``axis`` (the scene's up).
-
-    Key orientations every ``360 / keys`` degrees (each under 180 degrees
-    apart, so the shortest-arc slerp turns the right way) are blended by
-    quaternion slerp, the seed's "representing and blending poses"; the eye
-    follows the blended orientation at the focus distance.
-    """
-    from curvepatch.geometry import Quaternion, slerp
-
-    if frames < 1:
-        raise SceneError(f"turntable: need at least 1 frame, got {frames}")
-    axis = np.asarray(axis, dtype=np.float64)
-    start = Quaternion.from_matrix(camera.orientation)
-    key_poses = [Quaternion.from_axis_angle(axis, 2.0 * math.pi * k / keys) * start for k in range(keys + 1)]
-    target = camera.target
-    cameras = []
-    for i in range(frames):
-        position = keys * i / frames
-        k = min(int(position), keys - 1)
-        q = slerp(key_poses[k], key_poses[k + 1], float(position - k))
-        rotation = np.asarray(q.normalized().to_matrix(), dtype=np.float64)
-        eye = target + rotation[:, 2] * camera.focus_distance
-        cameras.append(replace(camera, eye=eye, orientation=rotation))
-    return cameras
-
-
-class ProgressBar:
-    """A one-line terminal progress bar on stderr (plain lines when stderr is not a terminal)."""
-
-    def __init__(self, total: int, label: str = "frames", stream=None, width: int = 30):
-        self.total = max(total, 1)
-        self.label = label
-        self.stream = stream if stream is not None else sys.stderr
-        self.width = width
-        self.start = time.perf_counter()
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-
-    def update(self, done: int) -> None:
-        fraction = done / self.total
-        filled = int(round(self.width * fraction))
-        elapsed = time.perf_counter() - self.start
-        eta = elapsed / done * (self.total - done) if done else 0.0
-        text = (f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{self.total} {self.label} "
-                f"{elapsed:5.1f}s elapsed, {eta:5.1f}s left")
-        if self.tty:
-            self.stream.write("\r" + text + ("\n" if done >= self.total else ""))
-        elif done >= self.total or done == 1 or done % max(1, self.total // 10) == 0:
-            self.stream.write(text + "\n")
-        self.stream.flush()
-
-
-def render_turntable(scene, frames: int, width=None, height=None, samples=None, pipeline=None, backend=None,
-                     progress: ProgressBar | None = None) -> tuple[list[np.ndarray], RenderInfo]:
-    """Render ``frames`` turntable images of ``scene`` (see :func:`turntable_cameras`)."""
-    start = time.perf_counter()
-    with OffscreenRenderer(scene, width, height, samples, pipeline, backend) as offscreen:
-        cameras = turntable_cameras(offscreen.camera(), frames, scene.camera.data.get("up", (0.0, 1.0, 0.0)))
-        images = []
-        for i, camera in enumerate(cameras):
-            images.append(offscreen.render(camera))
-            if progress is not None:
-                progress.update(i + 1)
-        info = offscreen.info(time.perf_counter() - start)
-    return images, info
-
-
-__all__ = ["render", "render_with_info", "save_png", "save_animation", "OffscreenRenderer", "RenderInfo",
-           "RenderTarget", "turntable_cameras", "render_turntable", "check_output_path", "MAX_IMAGE_SIDE",
+__all__ = ["render", "render_with_info", "OffscreenRenderer", "RenderInfo", "RenderTarget", "MAX_IMAGE_SIDE",
            "get_context"]

@@ -38,7 +38,8 @@ from curvepatch.geometry import Quaternion
 from curvepatch.renderer.viewer.arcball import Orbit, drag_rotation, interpolate, smoothstep, sphere_point
 from curvepatch.renderer.scene.camera import look_at_orientation, view_direction
 from curvepatch.renderer.gpu.context import create_context, make_current
-from curvepatch.renderer.output.offscreen import RenderTarget, save_png, unpremultiply
+from curvepatch.renderer.output.images import save_png, unpremultiply
+from curvepatch.renderer.output.offscreen import RenderTarget
 from curvepatch.renderer.pipelines import PIPELINE_CLASSES, SceneRenderer
 from curvepatch.renderer.scene.scene import PIPELINES, Scene, SceneError
 from curvepatch.renderer.viewer import display
