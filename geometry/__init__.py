@@ -4,7 +4,7 @@ Pure numpy; imports no GL. Every evaluator is vectorized over parameter
 arrays: parameters of shape ``S`` give points of shape ``S + (d,)``.
 """
 
-from ._validate import DomainError, GeometryError
+from .validation import DomainError, GeometryError
 from .bernstein import bernstein, bernstein_derivative, de_casteljau, de_casteljau_pyramid
 from .bezier import BezierCurve
 from .curve import Curve

@@ -25,7 +25,7 @@ from math import comb
 
 import numpy as np
 
-from ._validate import GeometryError, as_weights
+from .validation import GeometryError, as_weights
 
 
 def lift(points: np.ndarray, weights: np.ndarray | None) -> np.ndarray:

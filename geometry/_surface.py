@@ -20,7 +20,7 @@ from typing import Callable
 import numpy as np
 
 from ._rational import Rational, surface_derivatives
-from ._validate import GeometryError, as_float_array, as_int, as_parameter, require_finite
+from .validation import GeometryError, as_float_array, as_int, as_parameter, require_finite
 
 #: ``|Su x Sv| <= DEGENERATE * (|Su|^2 + |Sv|^2)`` marks a point without a numerically usable tangent plane.
 DEGENERATE = 1e-12

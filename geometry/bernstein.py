@@ -21,7 +21,7 @@ from math import comb
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_int, as_parameter, as_scalar, require_finite
+from .validation import GeometryError, as_float_array, as_int, as_parameter, as_scalar, require_finite
 
 #: Floats of de Casteljau work space per block (~1 MiB: stays in cache, measured fastest here).
 _BLOCK_FLOATS = 1 << 17

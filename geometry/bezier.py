@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._validate import GeometryError, as_int, as_points, as_scalar
+from .validation import GeometryError, as_int, as_points, as_scalar
 from .bernstein import (
     MAX_BERNSTEIN_DEGREE,
     bernstein_product,

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_instances, as_int, as_points, as_weights, require_finite
+from .validation import GeometryError, as_float_array, as_instances, as_int, as_points, as_weights, require_finite
 from ._rational import Rational, control_from, curve_derivatives, project
 from .bezier import BezierCurve
 from .conics import circular_arc

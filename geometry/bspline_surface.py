@@ -23,7 +23,7 @@ import numpy as np
 
 from ._rational import control_from
 from ._surface import TensorSurface, as_control_net
-from ._validate import GeometryError, as_direction, as_int, as_parameter, as_point, as_scalar, positive_scalar
+from .validation import GeometryError, as_direction, as_int, as_parameter, as_point, as_scalar, positive_scalar
 from .bezier import BezierCurve
 from .bspline import BSplineCurve
 from .knots import basis_function_derivatives, decompose_to_bezier, insert_knot, validate_knots

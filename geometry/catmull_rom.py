@@ -54,7 +54,7 @@ import numbers
 
 import numpy as np
 
-from ._validate import GeometryError, as_int, as_points, as_scalar
+from .validation import GeometryError, as_int, as_points, as_scalar
 from .bernstein import bernstein_derivative
 from .bezier import BezierCurve
 from .curve import Curve

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ._validate import GeometryError, as_direction, as_point, as_scalar, positive_scalar
+from .validation import GeometryError, as_direction, as_point, as_scalar, positive_scalar
 from .bezier import BezierCurve
 
 #: Largest angle one rational quadratic piece spans.

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._validate import GeometryError, as_int, as_parameter, as_scalar, positive_scalar
+from .validation import GeometryError, as_int, as_parameter, as_scalar, positive_scalar
 
 if TYPE_CHECKING:  # pragma: no cover
     from .bezier import BezierCurve

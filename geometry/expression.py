@@ -32,7 +32,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from ._validate import GeometryError
+from .validation import GeometryError
 
 #: The single free variable.
 PARAMETER = "t"

@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from ._validate import GeometryError
+from .validation import GeometryError
 
 
 def _default_mode() -> int:

@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_int, as_points, positive_scalar
+from .validation import GeometryError, as_float_array, as_int, as_points, positive_scalar
 from .bernstein import bernstein_min_abs
 from .bezier import BezierCurve
 from .curve import Curve

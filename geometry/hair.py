@@ -31,7 +31,7 @@ import numbers
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_int, as_scalar, positive_scalar, require_finite
+from .validation import GeometryError, as_float_array, as_int, as_scalar, positive_scalar, require_finite
 from .catmull_rom import CatmullRomSpline, extend_with_phantoms, knot_gaps, parameterization_alpha, span_bezier
 
 #: Allowed ``surface`` values of :func:`hair_strands`.

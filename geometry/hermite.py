@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_int, as_point, as_points, require_finite
+from .validation import GeometryError, as_float_array, as_int, as_point, as_points, require_finite
 from .bezier import BezierCurve
 from .curve import Curve
 

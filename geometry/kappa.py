@@ -61,7 +61,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import GeometryError, as_int, as_parameter, as_point, as_points, positive_scalar
+from .validation import GeometryError, as_int, as_parameter, as_point, as_points, positive_scalar
 from .bezier import BezierCurve
 from .curve import Curve
 

@@ -45,7 +45,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_int, as_parameter, as_scalar, require_finite
+from .validation import GeometryError, as_float_array, as_int, as_parameter, as_scalar, require_finite
 
 #: Parameters processed per block by the evaluators (bounds temporary memory).
 _BLOCK = 1 << 15

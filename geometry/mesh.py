@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_instances, as_int_array, require_finite
+from .validation import GeometryError, as_float_array, as_instances, as_int_array, require_finite
 from .files import write_atomic
 
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])

@@ -12,7 +12,7 @@ from typing import Callable
 
 import numpy as np
 
-from ._validate import GeometryError, as_int
+from .validation import GeometryError, as_int
 from .bspline import BSplineCurve
 from .bspline_surface import BSplineSurface, nurbs_sphere, nurbs_torus, surface_of_revolution
 from .knots import clamped_knots

@@ -20,7 +20,7 @@ from typing import Callable
 
 import numpy as np
 
-from ._validate import GeometryError, as_int, positive_scalar
+from .validation import GeometryError, as_int, positive_scalar
 from .curve import Curve
 from .expression import Node, _format_number, _glsl_float, parse_constant, parse_expression
 from .flatten import _segment_distances

@@ -15,7 +15,7 @@ import numpy as np
 
 from ._rational import control_from, project
 from ._surface import TensorSurface, as_control_net
-from ._validate import DomainError, GeometryError, as_int, as_parameter, as_scalar, positive_scalar
+from .validation import DomainError, GeometryError, as_int, as_parameter, as_scalar, positive_scalar
 from .bernstein import bernstein, bernstein_derivative, elevate_degree, split_polygons
 from .bezier import BezierCurve
 

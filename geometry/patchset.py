@@ -30,7 +30,7 @@ import re
 from dataclasses import dataclass
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_instances, as_int, as_int_array, require_finite
+from .validation import GeometryError, as_float_array, as_instances, as_int, as_int_array, require_finite
 from .bernstein import de_casteljau
 from .files import write_atomic
 from .mesh import Mesh, read_bytes

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import GeometryError, _describe, as_direction, as_float_array, as_parameter, as_scalar, require_finite
+from .validation import GeometryError, as_direction, as_float_array, as_parameter, as_scalar, describe, require_finite
 
 #: ``from_matrix`` accepts matrices with ``|M^T M - I|`` and ``|det M - 1|`` below this.
 ORTHONORMAL_TOLERANCE = 1e-6
@@ -311,7 +311,7 @@ class Quaternion:
     def dot(self, other: "Quaternion") -> float:
         """4D dot product ``w1 w2 + x1 x2 + y1 y2 + z1 z2`` (cosine of the 4D angle for unit inputs)."""
         if not isinstance(other, Quaternion):
-            raise GeometryError(f"other: expected a Quaternion, got {_describe(other)}")
+            raise GeometryError(f"other: expected a Quaternion, got {describe(other)}")
         return float(self.as_array() @ other.as_array())
 
     def _require_nonzero(self, operation: str) -> float:

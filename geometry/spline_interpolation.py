@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import GeometryError, as_float_array, as_int, as_points, require_finite
+from .validation import GeometryError, as_float_array, as_int, as_points, require_finite
 from .bspline import BSplineCurve
 from .catmull_rom import knot_gaps, parameterization_alpha
 from .knots import basis_function_derivatives

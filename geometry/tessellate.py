@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import GeometryError, as_instances, as_int, positive_scalar
+from .validation import GeometryError, as_instances, as_int, positive_scalar
 from .bezier import BezierCurve
 from .flatten import segments_for_tolerance
 from .patch import BezierPatch, split_nets

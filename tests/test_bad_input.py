@@ -30,7 +30,7 @@ NAN, INF = math.nan, math.inf
 AUDITED_MODULES = {
     "bernstein", "bezier", "curve", "conics", "hermite", "flatten", "knots", "bspline", "spline_interpolation",
     "patch", "_surface", "bspline_surface", "patchset", "tessellate", "mesh", "models", "quaternion",
-    "expression", "parametric", "_validate", "_rational",
+    "expression", "parametric", "validation", "_rational",
 }  # fmt: skip
 #: Public names with no input to validate: exception types and the result records of PatchSet.
 NOT_CALLED = {"GeometryError", "DomainError", "ExpressionError", "SharedEdge", "EdgeContinuity", "Curve"}

@@ -40,7 +40,7 @@ import moderngl
 import numpy as np
 
 from curvepatch.geometry import GeometryError
-from curvepatch.geometry._validate import as_float_array, as_int, as_parameter, positive_scalar, require_finite
+from curvepatch.geometry.validation import as_float_array, as_int, as_parameter, positive_scalar, require_finite
 from curvepatch.geometry.tessellate import EDGES
 from curvepatch.shaders import compile_compute, compile_program, preprocess
 

@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from curvepatch.geometry import GeometryError
-from curvepatch.geometry._validate import as_int, positive_scalar
+from curvepatch.geometry.validation import as_int, positive_scalar
 from curvepatch.geometry.tessellate import EDGES, edge_coefficients, second_derivative_bounds
 
 #: Level cap on software rasterizers (llvmpipe output is wrong above ~40).

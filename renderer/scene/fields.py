@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from curvepatch.geometry.validation import as_int
+
 
 class SceneError(ValueError):
     """Invalid scene input; the message starts with the JSON path (or file) at fault."""
@@ -86,17 +88,9 @@ def number(value: Any, path: str, minimum: float | None = None, maximum: float |
 
 
 def integer(value: Any, path: str, minimum: int | None = None, maximum: int | None = None) -> int:
-    """An integer (a float with an integral value is accepted) within bounds."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise SceneError(f"{path}: expected an integer, got {_kind(value)}")
-    if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
-        raise SceneError(f"{path}: expected an integer, got {value!r}")
-    result = int(value)
-    if minimum is not None and result < minimum:
-        raise SceneError(f"{path}: must be >= {minimum}, got {result}")
-    if maximum is not None and result > maximum:
-        raise SceneError(f"{path}: must be <= {maximum}, got {result}")
-    return result
+    """An integer (a float with an integral value is accepted) within bounds
+    (:func:`geometry.validation.as_int`, raising :class:`SceneError`)."""
+    return as_int(value, path, minimum, maximum, integral_floats=True, error=SceneError, describe_value=_kind)
 
 
 def boolean(value: Any, path: str) -> bool:

@@ -1,9 +1,11 @@
-"""Input validation shared by every geometry model.
+"""Input validation shared by every geometry model (and by the renderer's own arguments).
 
 Every public constructor and evaluator funnels its arguments through these
 helpers, so that bad input fails early with a :class:`GeometryError` that
 names the argument and says how to fix it, instead of a traceback from deep
-inside numpy.
+inside numpy. The renderer validates its numeric arguments with the same
+helpers; :func:`as_int` also serves readers with their own error type (the
+scene reader's ``SceneError`` naming a JSON path).
 
 Parameter-domain policy (one rule for every model): a parameter outside the
 model's domain ``[lo, hi]`` is an error, except for round-off: values within
@@ -31,7 +33,8 @@ class DomainError(GeometryError):
     """A parameter lies outside the model's domain."""
 
 
-def _describe(value: Any) -> str:
+def describe(value: Any) -> str:
+    """``repr(value)``, cut to 60 characters: how an error message shows the value it refuses."""
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
@@ -46,7 +49,7 @@ def as_float_array(value: Any, name: str) -> np.ndarray:
         array = np.asarray(raw, dtype=np.float64)
     except (ValueError, TypeError) as exc:
         raise GeometryError(
-            f"{name}: expected a rectangular array of real numbers, got {_describe(value)} ({exc})"
+            f"{name}: expected a rectangular array of real numbers, got {describe(value)} ({exc})"
         ) from None
     return array
 
@@ -104,7 +107,7 @@ def as_weights(value: Any, name: str, shape: tuple[int, ...], positive: bool = F
 def as_scalar(value: Any, name: str) -> float:
     """A finite real scalar."""
     if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
-        raise GeometryError(f"{name}: expected a real number, got {_describe(value)}")
+        raise GeometryError(f"{name}: expected a real number, got {describe(value)}")
     result = float(value)
     if not math.isfinite(result):
         raise GeometryError(f"{name}: expected a finite number, got {result!r}")
@@ -119,15 +122,29 @@ def positive_scalar(value: Any, name: str) -> float:
     return result
 
 
-def as_int(value: Any, name: str, minimum: int | None = None, maximum: int | None = None) -> int:
-    """An integer within ``[minimum, maximum]``."""
-    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)):
-        raise GeometryError(f"{name}: expected an integer, got {_describe(value)}")
+def as_int(value: Any, name: str, minimum: int | None = None, maximum: int | None = None, *,
+           integral_floats: bool = False, error: type[ValueError] = GeometryError,
+           describe_value=describe) -> int:
+    """An integer within ``[minimum, maximum]``; booleans are refused.
+
+    ``integral_floats``: also accept a real number with an integral value
+    (``3.0``; JSON readers need it), refusing ``1.5``, NaN and infinities.
+    ``error``: the exception type raised (a ``ValueError`` subclass) and
+    ``describe_value`` how the message shows a value that is no number at
+    all; a message starts with ``name``.
+    """
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.integer)):
+        raise error(f"{name}: expected an integer, got {describe_value(value)}")
+    if not isinstance(value, (numbers.Integral, np.integer)):
+        if not integral_floats:
+            raise error(f"{name}: expected an integer, got {describe_value(value)}")
+        if not (math.isfinite(value) and float(value).is_integer()):
+            raise error(f"{name}: expected an integer, got {value!r}")
     result = int(value)
     if minimum is not None and result < minimum:
-        raise GeometryError(f"{name}: must be >= {minimum}, got {result}")
+        raise error(f"{name}: must be >= {minimum}, got {result}")
     if maximum is not None and result > maximum:
-        raise GeometryError(f"{name}: must be <= {maximum}, got {result}")
+        raise error(f"{name}: must be <= {maximum}, got {result}")
     return result
 
 
@@ -162,7 +179,7 @@ def as_direction(value: Any, name: str) -> np.ndarray:
 def as_instances(value: Any, name: str, kind: type) -> list:
     """A non-empty list of ``kind`` instances from any iterable (a string is not one)."""
     if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
-        raise GeometryError(f"{name}: expected a sequence of {kind.__name__}, got {_describe(value)}")
+        raise GeometryError(f"{name}: expected a sequence of {kind.__name__}, got {describe(value)}")
     items = list(value)
     for k, item in enumerate(items):
         if not isinstance(item, kind):
