@@ -14,8 +14,8 @@ scene stays as small as the one that was loaded.
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -86,18 +86,54 @@ def mix(a: Color, b: Color, t: float) -> Color:
     return tuple(float(x + (y - x) * t) for x, y in zip(a, b))  # type: ignore[return-value]
 
 
-# -- small readers -------------------------------------------------------------------------
+# -- readers -------------------------------------------------------------------------------
+#
+# A style is read as a base instance (its defaults, some of them derived from the object's colour)
+# overridden by the keys the JSON object sets, each read by its field's reader at ``path.key``.
 
-def _optional(data: Mapping, key: str, reader, path: str, default):
+#: A field reader: ``reader(value, path)`` returns the clean value or raises a SceneError naming ``path``.
+Reader = Callable[[Any, str], Any]
+
+
+def _optional(data: Mapping, key: str, reader: Reader, path: str, default):
     return reader(data[key], fields.join(path, key)) if key in data else default
 
 
-def _width(value, path):
-    return fields.number(value, path, minimum=0.25, maximum=256.0)
+def _present(data: Mapping, path: str, readers: Mapping[str, Reader]) -> dict[str, Any]:
+    """The fields ``data`` sets, each read by its reader at ``path.key``, in the order of ``readers``
+    (so with several bad fields the first in that order is the one reported)."""
+    return {key: reader(data[key], fields.join(path, key)) for key, reader in readers.items() if key in data}
 
 
-def _opacity(value, path):
-    return fields.number(value, path, minimum=0.0, maximum=1.0)
+def _overlay(value: Any, path: str, readers: Mapping[str, Reader], base):
+    """An optional overlay style: ``false``/``null`` -> off (``None``), ``true`` -> ``base``, or an object
+    whose keys (those of ``readers``) override ``base``'s fields."""
+    if value is None or value is False:
+        return None
+    if value is True:
+        return base
+    data = fields.mapping(value, path, tuple(readers))
+    return replace(base, **_present(data, path, readers))
+
+
+def _number(minimum: float | None = None, maximum: float | None = None, positive: bool = False) -> Reader:
+    return lambda value, path: fields.number(value, path, minimum=minimum, maximum=maximum, positive=positive)
+
+
+def _integer(minimum: int, maximum: int) -> Reader:
+    return lambda value, path: fields.integer(value, path, minimum=minimum, maximum=maximum)
+
+
+def _choice(choices: tuple[str, ...]) -> Reader:
+    return lambda value, path: fields.string(value, path, choices)
+
+
+#: Stroke widths in pixels.
+_width = _number(minimum=0.25, maximum=256.0)
+#: Numbers in [0, 1]: opacities, fractions, curve parameters.
+_fraction = _number(minimum=0.0, maximum=1.0)
+#: Optional scale factors (``None`` when unset picks one from the object's size).
+_scale = _number(positive=True)
 
 
 @dataclass(frozen=True)
@@ -111,16 +147,7 @@ class LineStyle:
     @classmethod
     def from_json(cls, value: Any, path: str, default: "LineStyle") -> "LineStyle | None":
         """``true`` -> ``default``, ``false``/``null`` -> off, or an object overriding its fields."""
-        if value is None or value is False:
-            return None
-        if value is True:
-            return default
-        data = fields.mapping(value, path, ("color", "width", "opacity"))
-        return cls(
-            color=_optional(data, "color", parse_color, path, default.color),
-            width=_optional(data, "width", _width, path, default.width),
-            opacity=_optional(data, "opacity", _opacity, path, default.opacity),
-        )
+        return _overlay(value, path, {"color": parse_color, "width": _width, "opacity": _fraction}, default)
 
 
 @dataclass(frozen=True)
@@ -133,16 +160,9 @@ class PointStyle:
 
     @classmethod
     def from_json(cls, value: Any, path: str, default: "PointStyle") -> "PointStyle | None":
-        if value is None or value is False:
-            return None
-        if value is True:
-            return default
-        data = fields.mapping(value, path, ("color", "size", "outline"))
-        return cls(
-            color=_optional(data, "color", parse_color, path, default.color),
-            size=_optional(data, "size", lambda v, p: fields.number(v, p, minimum=1.0, maximum=256.0), path, default.size),
-            outline=_optional(data, "outline", parse_color, path, default.outline),
-        )
+        """``true`` -> ``default``, ``false``/``null`` -> off, or an object overriding its fields."""
+        readers = {"color": parse_color, "size": _number(minimum=1.0, maximum=256.0), "outline": parse_color}
+        return _overlay(value, path, readers, default)
 
 
 @dataclass(frozen=True)
@@ -155,16 +175,14 @@ class ConstructionStyle:
 
     @classmethod
     def from_json(cls, value: Any, path: str, default_color: Color) -> "ConstructionStyle | None":
+        """``false``/``null`` -> off, a number -> ``t``, or an object with ``t`` (required), ``color``, ``width``."""
         if value is None or value is False:
             return None
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return cls(t=fields.number(value, path, minimum=0.0, maximum=1.0), color=default_color)
-        data = fields.mapping(value, path, ("t", "color", "width"), required=("t",))
-        return cls(
-            t=fields.number(data["t"], fields.join(path, "t"), minimum=0.0, maximum=1.0),
-            color=_optional(data, "color", parse_color, path, default_color),
-            width=_optional(data, "width", _width, path, 1.25),
-        )
+            return cls(t=_fraction(value, path), color=default_color)
+        readers = {"t": _fraction, "color": parse_color, "width": _width}
+        data = fields.mapping(value, path, tuple(readers), required=("t",))
+        return cls(**{"color": default_color, **_present(data, path, readers)})
 
 
 @dataclass(frozen=True)
@@ -182,17 +200,8 @@ class CombStyle:
 
     @classmethod
     def from_json(cls, value: Any, path: str, default_color: Color) -> "CombStyle | None":
-        if value is None or value is False:
-            return None
-        if value is True:
-            return cls(color=default_color)
-        data = fields.mapping(value, path, ("color", "scale", "count", "width"))
-        return cls(
-            color=_optional(data, "color", parse_color, path, default_color),
-            scale=_optional(data, "scale", lambda v, p: fields.number(v, p, positive=True), path, None),
-            count=_optional(data, "count", lambda v, p: fields.integer(v, p, minimum=2, maximum=100000), path, 160),
-            width=_optional(data, "width", _width, path, 1.0),
-        )
+        readers = {"color": parse_color, "scale": _scale, "count": _integer(2, 100000), "width": _width}
+        return _overlay(value, path, readers, cls(color=default_color))
 
 
 @dataclass(frozen=True)
@@ -210,17 +219,8 @@ class TangentStyle:
 
     @classmethod
     def from_json(cls, value: Any, path: str, default_color: Color) -> "TangentStyle | None":
-        if value is None or value is False:
-            return None
-        if value is True:
-            return cls(color=default_color)
-        data = fields.mapping(value, path, ("color", "count", "scale", "width"))
-        return cls(
-            color=_optional(data, "color", parse_color, path, default_color),
-            count=_optional(data, "count", lambda v, p: fields.integer(v, p, minimum=1, maximum=10000), path, 9),
-            scale=_optional(data, "scale", lambda v, p: fields.number(v, p, positive=True), path, None),
-            width=_optional(data, "width", _width, path, 1.5),
-        )
+        readers = {"color": parse_color, "count": _integer(1, 10000), "scale": _scale, "width": _width}
+        return _overlay(value, path, readers, cls(color=default_color))
 
 
 CURVE_SHADINGS = ("flat", "hair")
@@ -253,28 +253,28 @@ class CurveStyle:
     @classmethod
     def from_json(cls, value: Any, path: str, auto_color: Color, shading: str = "flat", width: float = 3.0,
                   color_variation: float = 0.0) -> "CurveStyle":
+        """``value`` (``null``: all defaults) over ``auto_color`` and the given defaults; the overlays'
+        default colours derive from the curve's colour."""
         data = fields.mapping({} if value is None else value, path, cls.KEYS)
         color = _optional(data, "color", parse_color, path, auto_color)
-        overlay = mix(color, parse_color("slate", path), 0.55)
-        return cls(
-            color=color,
-            width=_optional(data, "width", _width, path, width),
-            opacity=_optional(data, "opacity", _opacity, path, 1.0),
-            shading=_optional(data, "shading", lambda v, p: fields.string(v, p, CURVE_SHADINGS), path, shading),
-            color_variation=_optional(data, "color_variation", _opacity, path, color_variation),
-            control_polygon=LineStyle.from_json(
-                data.get("control_polygon"), fields.join(path, "control_polygon"),
-                LineStyle(color=overlay, width=1.25, opacity=0.8)),
-            control_points=PointStyle.from_json(
-                data.get("control_points"), fields.join(path, "control_points"),
-                PointStyle(color=mix(color, parse_color("ink", path), 0.35))),
-            construction=ConstructionStyle.from_json(
-                data.get("construction"), fields.join(path, "construction"), parse_color("slate", path)),
-            curvature_comb=CombStyle.from_json(
-                data.get("curvature_comb"), fields.join(path, "curvature_comb"), mix(color, (1, 1, 1, 1), 0.35)),
-            tangents=TangentStyle.from_json(data.get("tangents"), fields.join(path, "tangents"),
-                                            parse_color("crimson", path)),
-        )
+        polygon = LineStyle(color=mix(color, parse_color("slate", path), 0.55), width=1.25, opacity=0.8)
+        points = PointStyle(color=mix(color, parse_color("ink", path), 0.35))
+        construction = parse_color("slate", path)
+        comb = mix(color, (1, 1, 1, 1), 0.35)
+        tangents = parse_color("crimson", path)
+        readers = {
+            "width": _width,
+            "opacity": _fraction,
+            "shading": _choice(CURVE_SHADINGS),
+            "color_variation": _fraction,
+            "control_polygon": lambda v, p: LineStyle.from_json(v, p, polygon),
+            "control_points": lambda v, p: PointStyle.from_json(v, p, points),
+            "construction": lambda v, p: ConstructionStyle.from_json(v, p, construction),
+            "curvature_comb": lambda v, p: CombStyle.from_json(v, p, comb),
+            "tangents": lambda v, p: TangentStyle.from_json(v, p, tangents),
+        }
+        base = cls(color=color, width=width, shading=shading, color_variation=color_variation)
+        return replace(base, **_present(data, path, readers))
 
 
 SURFACE_SHADINGS = ("phong", "zebra", "curvature", "normals")
@@ -292,15 +292,12 @@ class Material:
 
     @classmethod
     def from_json(cls, value: Any, path: str) -> "Material":
-        data = fields.mapping({} if value is None else value, path, ("ambient", "diffuse", "specular", "shininess"))
-        unit = lambda v, p: fields.number(v, p, minimum=0.0, maximum=4.0)  # noqa: E731
-        return cls(
-            ambient=_optional(data, "ambient", unit, path, cls.ambient),
-            diffuse=_optional(data, "diffuse", unit, path, cls.diffuse),
-            specular=_optional(data, "specular", unit, path, cls.specular),
-            shininess=_optional(data, "shininess", lambda v, p: fields.number(v, p, minimum=1.0, maximum=4096.0),
-                                path, cls.shininess),
-        )
+        """``value`` (``null``: the defaults) overriding the coefficients it names."""
+        coefficient = _number(minimum=0.0, maximum=4.0)
+        readers = {"ambient": coefficient, "diffuse": coefficient, "specular": coefficient,
+                   "shininess": _number(minimum=1.0, maximum=4096.0)}
+        data = fields.mapping({} if value is None else value, path, tuple(readers))
+        return cls(**_present(data, path, readers))
 
 
 @dataclass(frozen=True)
@@ -314,18 +311,8 @@ class IsolineStyle:
 
     @classmethod
     def from_json(cls, value: Any, path: str) -> "IsolineStyle | None":
-        if value is None or value is False:
-            return None
-        if value is True:
-            return cls()
-        data = fields.mapping(value, path, ("u", "v", "color", "width"))
-        count = lambda v, p: fields.integer(v, p, minimum=1, maximum=256)  # noqa: E731
-        return cls(
-            u=_optional(data, "u", count, path, cls.u),
-            v=_optional(data, "v", count, path, cls.v),
-            color=_optional(data, "color", parse_color, path, cls.color),
-            width=_optional(data, "width", _width, path, cls.width),
-        )
+        count = _integer(1, 256)
+        return _overlay(value, path, {"u": count, "v": count, "color": parse_color, "width": _width}, cls())
 
 
 @dataclass(frozen=True)
@@ -361,29 +348,27 @@ class SurfaceStyle:
 
     @classmethod
     def from_json(cls, value: Any, path: str, auto_color: Color) -> "SurfaceStyle":
+        """``value`` (``null``: all defaults) over ``auto_color``; the overlays' default colours derive from
+        the surface's colour."""
         data = fields.mapping({} if value is None else value, path, cls.KEYS)
         color = _optional(data, "color", parse_color, path, auto_color)
-        ink = parse_color("ink", path)
-        return cls(
-            color=color,
-            back_color=_optional(data, "back_color", parse_color, path, color),
-            opacity=_optional(data, "opacity", _opacity, path, 1.0),
-            shading=_optional(data, "shading", lambda v, p: fields.string(v, p, SURFACE_SHADINGS), path, "phong"),
-            material=Material.from_json(data.get("material"), fields.join(path, "material")),
-            wireframe=LineStyle.from_json(data.get("wireframe"), fields.join(path, "wireframe"),
-                                          LineStyle(color=mix(color, ink, 0.7), width=1.0, opacity=0.6)),
-            isolines=IsolineStyle.from_json(data.get("isolines"), fields.join(path, "isolines")),
-            control_net=LineStyle.from_json(data.get("control_net"), fields.join(path, "control_net"),
-                                            LineStyle(color=parse_color("slate", path), width=1.25, opacity=0.85)),
-            control_points=PointStyle.from_json(data.get("control_points"), fields.join(path, "control_points"),
-                                                PointStyle(color=parse_color("crimson", path), size=6.0)),
-            zebra_stripes=_optional(data, "zebra_stripes", lambda v, p: fields.integer(v, p, minimum=1, maximum=200),
-                                    path, 10),
-            curvature_kind=_optional(data, "curvature_kind", lambda v, p: fields.string(v, p, CURVATURE_KINDS), path,
-                                     "mean"),
-            curvature_scale=_optional(data, "curvature_scale", lambda v, p: fields.number(v, p, positive=True), path,
-                                      None),
-        )
+        wireframe = LineStyle(color=mix(color, parse_color("ink", path), 0.7), width=1.0, opacity=0.6)
+        net = LineStyle(color=parse_color("slate", path), width=1.25, opacity=0.85)
+        points = PointStyle(color=parse_color("crimson", path), size=6.0)
+        readers = {
+            "back_color": parse_color,
+            "opacity": _fraction,
+            "shading": _choice(SURFACE_SHADINGS),
+            "material": Material.from_json,
+            "wireframe": lambda v, p: LineStyle.from_json(v, p, wireframe),
+            "isolines": IsolineStyle.from_json,
+            "control_net": lambda v, p: LineStyle.from_json(v, p, net),
+            "control_points": lambda v, p: PointStyle.from_json(v, p, points),
+            "zebra_stripes": _integer(1, 200),
+            "curvature_kind": _choice(CURVATURE_KINDS),
+            "curvature_scale": _scale,
+        }
+        return replace(cls(color=color, back_color=color), **_present(data, path, readers))
 
 
 # -- lights and background ------------------------------------------------------------------
@@ -411,13 +396,9 @@ class DirectionalLight:
         norm = float(np.linalg.norm(direction))
         if norm == 0:
             raise SceneError(f"{fields.join(path, 'direction')}: must be a non-zero vector")
-        return cls(
-            direction=tuple(float(c) for c in direction / norm),  # type: ignore[arg-type]
-            color=_optional(data, "color", parse_color, path, (1.0, 1.0, 1.0, 1.0)),
-            intensity=_optional(data, "intensity", lambda v, p: fields.number(v, p, minimum=0.0, maximum=16.0),
-                                path, 1.0),
-            space=_optional(data, "space", lambda v, p: fields.string(v, p, LIGHT_SPACES), path, "view"),
-        )
+        readers = {"color": parse_color, "intensity": _number(minimum=0.0, maximum=16.0), "space": _choice(LIGHT_SPACES)}
+        return cls(direction=tuple(float(c) for c in direction / norm),  # type: ignore[arg-type]
+                   **_present(data, path, readers))
 
 
 def _normalized(v) -> tuple[float, float, float]:
@@ -471,13 +452,9 @@ class Label:
             return cls(text=cls._text(value, path))
         if not isinstance(value, Mapping):
             raise SceneError(f'{path}: expected the caption\'s text or {{"text", "color", "size"}}, got {fields._kind(value)}')
-        data = fields.mapping(value, path, ("text", "color", "size"), required=("text",))
-        return cls(
-            text=cls._text(data["text"], fields.join(path, "text")),
-            color=_optional(data, "color", parse_color, path, None),
-            size=_optional(data, "size", lambda v, p: fields.number(v, p, minimum=LABEL_SIZE_RANGE[0],
-                                                               maximum=LABEL_SIZE_RANGE[1]), path, cls.size),
-        )
+        readers = {"text": cls._text, "color": parse_color, "size": _number(*LABEL_SIZE_RANGE)}
+        data = fields.mapping(value, path, tuple(readers), required=("text",))
+        return cls(**_present(data, path, readers))
 
     @staticmethod
     def _text(value: Any, path: str) -> str:
@@ -522,24 +499,19 @@ class Background:
             color = parse_color(value, path)
             return cls(type="solid", top=color, bottom=color, vignette=0.0)
         data = fields.mapping(value, path, ("type", "top", "bottom", "color", "vignette"))
-        kind = _optional(data, "type", lambda v, p: fields.string(v, p, BACKGROUND_TYPES), path, "gradient")
+        kind = _optional(data, "type", _choice(BACKGROUND_TYPES), path, "gradient")
         if kind == "solid":
             if "top" in data or "bottom" in data:
                 raise SceneError(f"{path}: a solid background takes 'color', not 'top'/'bottom'")
             color = _optional(data, "color", parse_color, path, cls.top)
             return cls(type="solid", top=color, bottom=color,
-                       vignette=_optional(data, "vignette", _opacity, path, 0.0))
+                       vignette=_optional(data, "vignette", _fraction, path, 0.0))
         if "color" in data:
             raise SceneError(f"{fields.join(path, 'color')}: only a solid background takes 'color'; "
                              "a gradient takes 'top' and 'bottom'")
         if kind == "transparent":
             return cls(type="transparent")
-        return cls(
-            type="gradient",
-            top=_optional(data, "top", parse_color, path, cls.top),
-            bottom=_optional(data, "bottom", parse_color, path, cls.bottom),
-            vignette=_optional(data, "vignette", _opacity, path, cls.vignette),
-        )
+        return cls(**_present(data, path, {"top": parse_color, "bottom": parse_color, "vignette": _fraction}))
 
 
 #: The 2D default: near-white paper with the faintest gradient, no vignette.
