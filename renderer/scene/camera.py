@@ -2,8 +2,11 @@
 
 A camera is a rigid pose (``eye`` and the rotation ``orientation`` whose
 columns are the camera's right, up and back axes in world coordinates; the
-camera looks along ``-back``) plus a projection. ``focus_distance`` is the
-distance from the eye to the point it orbits (the target).
+camera looks along ``-back``) plus a :class:`Lens` (the projection and its
+parameters). ``focus_distance`` is the distance from the eye to the point it
+orbits (the target). Classes that hold a lens (:class:`Camera`, the viewer's
+orbit) take :func:`lens_keywords`: the lens parameters are given and read as
+their own (``Camera.look_at(..., fov_deg=35.0)``, ``camera.near``).
 
 Conventions are OpenGL's: the view matrix maps world to camera space (camera
 at the origin looking down -z), the projection maps camera space to clip
@@ -17,9 +20,12 @@ height. Both recentre the target on the points' projected extent.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
+from operator import attrgetter
 from typing import Any
 
 import numpy as np
@@ -75,23 +81,113 @@ def view_direction(up, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
     return math.cos(el) * (math.cos(az) * front + math.sin(az) * right) + math.sin(el) * up
 
 
-@dataclass(frozen=True)
-class Camera:
-    """A posed camera. Build with :meth:`look_at`, :meth:`from_pose` or :meth:`from_json`.
+def log_lerp(a: float, b: float, s: float) -> float:
+    """``a (b / a)^s``: from ``a`` (``s = 0``) to ``b`` (``s = 1``) by equal ratios (positive ``a``, ``b``);
+    blends sizes so that a zoom feels uniform."""
+    return a * (b / a) ** s
 
-    ``fov_deg`` is the vertical field of view (perspective); ``height`` the
-    visible world height (orthographic). ``near``/``far`` are the clip
-    distances along the view axis.
+
+@dataclass(frozen=True)
+class Lens:
+    """How a camera projects camera space to the image.
+
+    ``projection``: one of :data:`PROJECTIONS`. ``fov_deg``: the vertical
+    field of view in degrees (perspective). ``height``: the visible world
+    height (orthographic). ``near``/``far``: the clip distances along the
+    view axis (world units).
     """
 
-    eye: np.ndarray
-    orientation: np.ndarray
-    focus_distance: float
     projection: str = "perspective"
     fov_deg: float = 30.0
     height: float = 2.0
     near: float = 0.05
     far: float = 100.0
+
+    def __post_init__(self):
+        if self.projection not in PROJECTIONS:
+            raise SceneError(f"projection: expected one of {', '.join(PROJECTIONS)}, got {self.projection!r}")
+
+    def visible_height(self, depth: float) -> float:
+        """World height of the image at ``depth`` along the view axis: ``2 depth tan(fov/2)`` (perspective,
+        ``depth`` at least ``near``) or ``height`` (orthographic)."""
+        if self.projection == "perspective":
+            return 2.0 * max(depth, self.near) * math.tan(math.radians(self.fov_deg) / 2.0)
+        return self.height
+
+    def projection_matrix(self, aspect: float) -> np.ndarray:
+        """Camera -> clip (4x4 float64) for ``aspect = width / height``."""
+        n, f = self.near, self.far
+        m = np.zeros((4, 4))
+        if self.projection == "perspective":
+            cot = 1.0 / math.tan(math.radians(self.fov_deg) / 2.0)
+            m[0, 0] = cot / aspect
+            m[1, 1] = cot
+            m[2, 2] = (f + n) / (n - f)
+            m[2, 3] = 2.0 * f * n / (n - f)
+            m[3, 2] = -1.0
+        else:
+            half_h = self.height / 2.0
+            m[0, 0] = 1.0 / (half_h * aspect)
+            m[1, 1] = 1.0 / half_h
+            m[2, 2] = -2.0 / (f - n)
+            m[2, 3] = -(f + n) / (f - n)
+            m[3, 3] = 1.0
+        return m
+
+    def toward(self, end: "Lens", s: float) -> "Lens":
+        """The lens a fraction ``s`` in [0, 1] of the way to ``end``: the field of view linearly, the height
+        and clip planes by :func:`log_lerp`; the projection switches to ``end``'s at ``s = 1``."""
+        return Lens(projection=end.projection if s >= 1.0 else self.projection,
+                    fov_deg=self.fov_deg + s * (end.fov_deg - self.fov_deg),
+                    height=log_lerp(self.height, end.height, s), near=log_lerp(self.near, end.near, s),
+                    far=log_lerp(self.far, end.far, s))
+
+
+#: The names of :class:`Lens`'s parameters (the keywords that :func:`lens_keywords` classes take).
+LENS_FIELDS = tuple(f.name for f in dataclasses.fields(Lens))
+
+
+def lens_keywords(cls):
+    """Class decorator for a frozen dataclass with a ``lens: Lens`` field.
+
+    Its constructor (and so :func:`dataclasses.replace`) also takes the lens
+    parameters (:data:`LENS_FIELDS`) as keywords, folded into ``lens`` (into
+    the given one, else the default :class:`Lens`); each reads as an
+    attribute of the instance (``camera.fov_deg`` is ``camera.lens.fov_deg``).
+    """
+    init = cls.__init__
+
+    @functools.wraps(init)
+    def __init__(self, *args, **kwargs):
+        options = {name: kwargs.pop(name) for name in LENS_FIELDS if name in kwargs}
+        if options:
+            kwargs["lens"] = replace(kwargs.get("lens") or Lens(), **options)
+        init(self, *args, **kwargs)
+        if not isinstance(self.lens, Lens):
+            raise TypeError(f"lens: expected a Lens, got {type(self.lens).__name__}; give the lens parameters "
+                            f"({', '.join(LENS_FIELDS)}) as keywords or as lens=Lens(...)")
+
+    cls.__init__ = __init__
+    for name in LENS_FIELDS:
+        setattr(cls, name, property(attrgetter(f"lens.{name}"), doc=f"``lens.{name}`` (see :class:`Lens`)."))
+    return cls
+
+
+@lens_keywords
+@dataclass(frozen=True)
+class Camera:
+    """A posed camera. Build with :meth:`look_at`, :meth:`from_pose` or :meth:`from_json`.
+
+    ``eye``: position ``(3,)``; ``orientation``: rotation ``(3, 3)`` with
+    the columns right, up, back; ``focus_distance``: eye to target (world
+    units); ``lens``: the projection, whose parameters (``projection``,
+    ``fov_deg``, ``height``, ``near``, ``far``) may also be given as keywords.
+    """
+
+    eye: np.ndarray
+    orientation: np.ndarray
+    focus_distance: float
+    lens: Lens = Lens()
 
     # -- construction ----------------------------------------------------------------------
     @classmethod
@@ -152,32 +248,12 @@ class Camera:
         return m
 
     def projection_matrix(self, aspect: float) -> np.ndarray:
-        """Camera -> clip (4x4 float64) for ``aspect = width / height``."""
-        n, f = self.near, self.far
-        m = np.zeros((4, 4))
-        if self.projection == "perspective":
-            cot = 1.0 / math.tan(math.radians(self.fov_deg) / 2.0)
-            m[0, 0] = cot / aspect
-            m[1, 1] = cot
-            m[2, 2] = (f + n) / (n - f)
-            m[2, 3] = 2.0 * f * n / (n - f)
-            m[3, 2] = -1.0
-        else:
-            half_h = self.height / 2.0
-            m[0, 0] = 1.0 / (half_h * aspect)
-            m[1, 1] = 1.0 / half_h
-            m[2, 2] = -2.0 / (f - n)
-            m[2, 3] = -(f + n) / (f - n)
-            m[3, 3] = 1.0
-        return m
+        """Camera -> clip (4x4 float64) for ``aspect = width / height`` (:meth:`Lens.projection_matrix`)."""
+        return self.lens.projection_matrix(aspect)
 
     def pixels_per_unit(self, depth: float, image_height: int) -> float:
         """Screen pixels per world unit for a distance ``depth`` along the view axis."""
-        if self.projection == "perspective":
-            visible = 2.0 * max(depth, self.near) * math.tan(math.radians(self.fov_deg) / 2.0)
-        else:
-            visible = self.height
-        return image_height / visible
+        return image_height / self.lens.visible_height(depth)
 
     def project(self, points, width: int, height: int) -> np.ndarray:
         """World points ``(N, 3)`` -> pixel coordinates ``(N, 2)`` (origin top-left, y down) and
@@ -327,11 +403,8 @@ class CameraSpec:
         """
         d = self.data
         up = np.asarray(d.get("up", (0.0, 1.0, 0.0)), dtype=np.float64)
-        projection = d.get("projection", "orthographic" if two_d else "perspective")
-        options = {"projection": projection}
-        for key in ("fov_deg", "height", "near", "far"):
-            if key in d:
-                options[key] = d[key]
+        options = {key: d[key] for key in LENS_FIELDS if key in d}
+        options.setdefault("projection", "orthographic" if two_d else "perspective")
         points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         centre = 0.5 * (points.min(axis=0) + points.max(axis=0)) if points.size else np.zeros(3)
         if "eye" in d:
@@ -352,9 +425,8 @@ class CameraSpec:
             camera = Camera.look_at(centre + direction, centre, up, **options)
             fit = d.get("fit", True)
         if fit:
-            fitted = camera.fit(points, aspect, d.get("margin", 0.06 if two_d else 0.08))
-            keep = {key: getattr(camera, key) for key in ("near", "far", "height") if key in d}
-            camera = replace(fitted, **keep)
+            # Fitting sets the height and clip planes; the ones the file gives stay.
+            camera = replace(camera.fit(points, aspect, d.get("margin", 0.06 if two_d else 0.08)), **options)
         elif "near" not in d or "far" not in d:
             camera = _auto_clip(camera, points, d)
         return camera

@@ -17,7 +17,7 @@ to the unit sphere filling the viewport (:func:`sphere_point`). A drag from
 sphere point ``a`` to ``b`` is the rotation about the axis
 ``w = (a x b) / |a x b|`` by the angle ``theta = atan2(|a x b|, a . b)``,
 taking ``a`` onto ``b`` (so the grabbed point follows the cursor); as a
-quaternion (the seed's formula) ``q = cos(theta/2) + w sin(theta/2)``.
+quaternion ``q = cos(theta/2) + w sin(theta/2)``.
 That rotation acts on the scene in camera space; the camera itself turns
 the opposite way about the target: orientation ``O' = O R^T``, i.e.
 ``q_camera' = q_camera conj(q)``.
@@ -32,7 +32,7 @@ import numpy as np
 
 from curvepatch.geometry import Quaternion, slerp
 
-from curvepatch.renderer.scene.camera import Camera
+from curvepatch.renderer.scene.camera import Camera, Lens, lens_keywords, log_lerp
 
 #: Below this ``|a x b|`` the drag is a no-op (or, for opposite points, a half turn).
 _PARALLEL = 1e-12
@@ -111,30 +111,26 @@ def ray_plane(origin, direction, point, normal) -> np.ndarray | None:
     return origin + s * np.asarray(direction, dtype=np.float64)
 
 
+@lens_keywords
 @dataclass(frozen=True, eq=False)
 class Orbit:
-    """A camera circling ``target`` at ``distance``, oriented by the unit quaternion ``orientation``.
+    """A camera circling ``target`` ``(3,)`` at ``distance`` (world units), oriented by the unit quaternion
+    ``orientation``, projecting through ``lens`` (:class:`renderer.scene.camera.Lens`; its parameters may
+    also be given and read as the orbit's own, as with :class:`~renderer.scene.camera.Camera`).
 
-    Compared by identity (it holds an array). ``projection``, ``fov_deg`` (perspective, vertical), ``height`` (the
-    visible world height, orthographic) and ``near``/``far`` are as in
-    :class:`renderer.scene.camera.Camera`.
+    Compared by identity (it holds an array).
     """
 
     target: np.ndarray
     orientation: Quaternion
     distance: float
-    projection: str = "perspective"
-    fov_deg: float = 30.0
-    height: float = 2.0
-    near: float = 0.05
-    far: float = 100.0
+    lens: Lens = Lens()
 
     @classmethod
     def from_camera(cls, camera: Camera) -> "Orbit":
         return cls(target=np.asarray(camera.target, dtype=np.float64),
                    orientation=Quaternion.from_matrix(camera.orientation), distance=float(camera.focus_distance),
-                   projection=camera.projection, fov_deg=camera.fov_deg, height=camera.height, near=camera.near,
-                   far=camera.far)
+                   lens=camera.lens)
 
     def rotation(self) -> np.ndarray:
         """The orientation as a 3x3 matrix (columns right, up, back)."""
@@ -148,8 +144,7 @@ class Orbit:
     def camera(self) -> Camera:
         rotation = self.rotation()
         return Camera(eye=self.target + rotation[:, 2] * self.distance, orientation=rotation,
-                      focus_distance=self.distance, projection=self.projection, fov_deg=self.fov_deg,
-                      height=self.height, near=self.near, far=self.far)
+                      focus_distance=self.distance, lens=self.lens)
 
     def with_orientation(self, orientation: Quaternion) -> "Orbit":
         """This orbit with ``orientation`` renormalized (the one place orientations enter)."""
@@ -168,9 +163,7 @@ class Orbit:
     # -- pan and zoom ------------------------------------------------------------------------------
     def half_height(self) -> float:
         """Half the visible world height at the target: ``d tan(fov/2)`` or ``height / 2``."""
-        if self.projection == "perspective":
-            return self.distance * math.tan(math.radians(self.fov_deg) / 2.0)
-        return 0.5 * self.height
+        return 0.5 * self.lens.visible_height(self.distance)
 
     def world_per_pixel(self, viewport_height: int) -> float:
         """World units per pixel at the target's depth."""
@@ -204,10 +197,11 @@ class Orbit:
             raise ValueError(f"factor: expected a positive finite zoom factor, got {factor!r}")
         anchor = self.focal_point(x, y, width, height)
         target = anchor + factor * (self.target - anchor)
-        if self.projection == "perspective":
-            return replace(self, target=target, distance=self.distance * factor, near=self.near * factor,
-                           far=self.far * factor)
-        return replace(self, target=target, height=self.height * factor)
+        lens = self.lens
+        if lens.projection == "perspective":
+            return replace(self, target=target, distance=self.distance * factor,
+                           lens=replace(lens, near=lens.near * factor, far=lens.far * factor))
+        return replace(self, target=target, lens=replace(lens, height=lens.height * factor))
 
 
 def smoothstep(s: float) -> float:
@@ -220,20 +214,12 @@ def interpolate(start: Orbit, end: Orbit, s: float) -> Orbit:
     """The orbit a fraction ``s`` in [0, 1] of the way from ``start`` to ``end``.
 
     Orientation by quaternion slerp (constant angular speed along the
-    shortest arc); target, field of view linearly; distance, height and the
-    clip planes geometrically (``a (b / a)^s``, so zooming feels uniform).
-    The projection switches to ``end``'s at ``s = 1``.
+    shortest arc); target linearly; distance geometrically
+    (:func:`~renderer.scene.camera.log_lerp`, so zooming feels uniform); the
+    lens by :meth:`Lens.toward <renderer.scene.camera.Lens.toward>`.
     """
     s = min(max(float(s), 0.0), 1.0)
-
-    def geometric(a: float, b: float) -> float:
-        return a * (b / a) ** s
-
     return Orbit(target=start.target + s * (end.target - start.target),
                  orientation=slerp(start.orientation, end.orientation, s).normalized(),
-                 distance=geometric(start.distance, end.distance),
-                 projection=end.projection if s >= 1.0 else start.projection,
-                 fov_deg=start.fov_deg + s * (end.fov_deg - start.fov_deg),
-                 height=geometric(start.height, end.height), near=geometric(start.near, end.near),
-                 far=geometric(start.far, end.far))
+                 distance=log_lerp(start.distance, end.distance, s), lens=start.lens.toward(end.lens, s))
 
