@@ -3,7 +3,8 @@
 Runs the registered workloads (see :mod:`benchmarks.harness`), prints one
 markdown table per workload to stdout, and optionally writes the whole run
 as JSON. Exit status 0 when every workload ran and every row's results
-agreed, 1 otherwise.
+agreed, 1 otherwise. With ``CURVEPATCH_DOCS_SMOKE=1`` every run is a quick one
+(:func:`benchmarks.harness.smoke_run`).
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ def _write_atomically(path: str, text: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from . import workloads  # noqa: F401  (registers every workload)
-    from .harness import FULL_TIMING, QUICK_TIMING, WORKLOADS, BenchContext, memory_bandwidth
+    from .harness import FULL_TIMING, QUICK_TIMING, WORKLOADS, BenchContext, memory_bandwidth, smoke_run
     from .report import machine_description, machine_markdown, section_markdown
 
     selected = sorted(WORKLOADS.values(), key=lambda w: w.number)
@@ -65,6 +66,8 @@ def run(args: argparse.Namespace) -> int:
             return 2
         selected = [w for w in selected if w.name in wanted]
 
+    if smoke_run():
+        args.quick = True
     log = (lambda message: None) if args.quiet else (lambda message: print(message, file=sys.stderr, flush=True))
     timing = QUICK_TIMING if args.quick else FULL_TIMING
     ctx = BenchContext(quick=args.quick, timing=timing, log=log)

@@ -27,6 +27,7 @@ prints as markdown and JSON.
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from dataclasses import dataclass, field
@@ -54,6 +55,18 @@ class TimingPolicy:
 
 QUICK_TIMING = TimingPolicy(warmup=1, min_repeats=3, max_repeats=5, budget_s=0.02)
 FULL_TIMING = TimingPolicy(warmup=1, min_repeats=5, max_repeats=15, budget_s=1.0)
+#: One call, no warm-up: what a smoke run times (it checks that the code runs, not its speed).
+SMOKE_TIMING = TimingPolicy(warmup=0, min_repeats=1, max_repeats=1, budget_s=0.0)
+
+#: Environment variable that asks every benchmark command for its shortest run: the same code
+#: on the smallest sizes with the fewest repetitions (``curvepatch bench`` runs as ``--quick``).
+#: The docs test sets it to run each documented benchmark command as written.
+SMOKE_VARIABLE = "CURVEPATCH_DOCS_SMOKE"
+
+
+def smoke_run() -> bool:
+    """Whether ``CURVEPATCH_DOCS_SMOKE=1`` asks for the shortest run (see :data:`SMOKE_VARIABLE`)."""
+    return os.environ.get(SMOKE_VARIABLE) == "1"
 
 
 @dataclass(frozen=True)

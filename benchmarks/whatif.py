@@ -2,6 +2,8 @@
 
     python -m curvepatch.benchmarks.whatif
 
+(``CURVEPATCH_DOCS_SMOKE=1``: the same blocks on 1e4 parameters, timed once.)
+
 Each block times the code as it is against a variant written here (not in
 the library) or its other methods on the same inputs, checks that they give the same result, and
 prints a markdown table (median of repetitions, interleaved, as in the bench):
@@ -30,8 +32,16 @@ import time
 
 import numpy as np
 
-from .harness import FULL_TIMING, measure_interleaved, relative_error
+from .harness import FULL_TIMING, SMOKE_TIMING, measure_interleaved, relative_error, smoke_run
 from .report import format_seconds
+
+#: Parameters per evaluation, Catmull-Rom control points, and the timing policy (a smoke run: fewer, once).
+PARAMETERS, SPLINE_POINTS, TIMING = (10_000, 1_000, SMOKE_TIMING) if smoke_run() else (1_000_000, 10_000, FULL_TIMING)
+
+
+def _power_of_ten(count: int) -> str:
+    """``1e6`` for 1,000,000 (the sizes above are powers of ten)."""
+    return f"1e{len(str(count)) - 1}"
 
 
 def _table(header: list[str], rows: list[list[str]]) -> str:
@@ -44,7 +54,7 @@ def bernstein_blocks() -> str:
     from curvepatch.geometry import BezierCurve
     from curvepatch.geometry.bernstein import bernstein
 
-    t = np.linspace(0.0, 1.0, 1_000_000)
+    t = np.linspace(0.0, 1.0, PARAMETERS)
     rng = np.random.default_rng(3)
     rows = []
     for degree in (3, 10):
@@ -53,13 +63,13 @@ def bernstein_blocks() -> str:
         whole, blocks, casteljau = measure_interleaved(
             [lambda: bernstein(degree, t) @ points, lambda: curve.evaluate(t, method="bernstein"),
              lambda: curve.evaluate(t)],
-            FULL_TIMING,
+            TIMING,
         )
         error = relative_error(whole.result, blocks.result)
         rows.append([str(degree), format_seconds(whole.seconds), format_seconds(blocks.seconds),
                      format_seconds(casteljau.seconds), f"{error:.1e}"])
     return _table(
-        ["degree", "basis for 1e6 t at once (before)", "evaluate(method='bernstein'), blocked", "de_casteljau",
+        ["degree", f"basis for {_power_of_ten(PARAMETERS)} t at once (before)", "evaluate(method='bernstein'), blocked", "de_casteljau",
          "max diff"],
         rows,
     )
@@ -73,20 +83,20 @@ def catmull_rom_horner() -> str:
     from .curves import _centripetal_hermite_data
 
     rng = np.random.default_rng(4)
-    points = np.cumsum(rng.normal(size=(10_000, 3)), axis=0)
+    points = np.cumsum(rng.normal(size=(SPLINE_POINTS, 3)), axis=0)
     spline = CatmullRomSpline(points, "centripetal")
     lo, hi = spline.domain
-    t = np.linspace(lo, hi, 1_000_000)
+    t = np.linspace(lo, hi, PARAMETERS)
     knots, tangents = _centripetal_hermite_data(points)
     peer = CubicHermiteSpline(knots, points, tangents, axis=0)
     pyramid, bezier, horner, scipy_time = measure_interleaved(
         [lambda: spline.evaluate(t, method="pyramid"), lambda: spline.evaluate(t, method="bezier"),
          lambda: spline.evaluate(t), lambda: peer(t)],
-        FULL_TIMING,
+        TIMING,
     )
     error = relative_error(pyramid.result, horner.result)
     return _table(
-        ["1e4 points, 1e6 t", "method='pyramid' (default before)", "method='bezier'", "method='horner' (default)",
+        [f"{_power_of_ten(SPLINE_POINTS)} points, {_power_of_ten(PARAMETERS)} t", "method='pyramid' (default before)", "method='bezier'", "method='horner' (default)",
          "scipy CubicHermiteSpline", "max diff pyramid/horner"],
         [["centripetal", format_seconds(pyramid.seconds), format_seconds(bezier.seconds),
           format_seconds(horner.seconds), format_seconds(scipy_time.seconds), f"{error:.1e}"]],
@@ -116,14 +126,14 @@ def png_levels() -> str:
         return call
 
     levels = (1, 3, 6)
-    timings = measure_interleaved([encode(level) for level in levels], FULL_TIMING)
+    timings = measure_interleaved([encode(level) for level in levels], TIMING)
     return _table(
         ["zlib level", "encode 1600x900 RGBA", "bytes"],
         [[str(level), format_seconds(timing.seconds), str(timing.result)] for level, timing in zip(levels, timings)],
     )
 
 
-def grid_cache_state(repeats: int = 25) -> str:
+def grid_cache_state(repeats: int = 3 if smoke_run() else 25) -> str:
     from curvepatch.geometry.patch import BezierPatch
 
     patch = BezierPatch(np.random.default_rng(2).uniform(-1.0, 1.0, (4, 4, 3)))
