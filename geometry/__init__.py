@@ -9,18 +9,18 @@ from .bernstein import bernstein, bernstein_derivative, de_casteljau, de_castelj
 from .bezier import BezierCurve
 from .curve import Curve
 
-# -- curves: Bezier family, conics, Hermite, flattening (issue 2) --
+# -- curves: Bezier family, conics, Hermite, flattening --
 from .bernstein import bernstein_min_abs, bernstein_product, bernstein_roots, de_casteljau_split
 from .conics import circle, circular_arc
 from .flatten import chord_distance_bound, polyline_deviation, second_derivative_bound, segments_for_tolerance
 from .hermite import HermiteCurve, HermiteSpline, hermite_coefficients
 
-# -- parametric expression curves and quaternions (issue 2) --
+# -- parametric expression curves and quaternions --
 from .expression import ExpressionError, parse_expression
 from .parametric import ParametricCurve, parametric_presets
 from .quaternion import Quaternion, hamilton_product, reflect, slerp
 
-# -- splines: Catmull-Rom, B-spline/NURBS, kappa-curves (issue 3) --
+# -- splines: Catmull-Rom, B-spline/NURBS, kappa-curves --
 from .catmull_rom import CatmullRomSpline
 from .kappa import KappaCurve
 from .hair import HairStrands, hair_strands
@@ -28,7 +28,7 @@ from .bspline import BSplineCurve, nurbs_arc, nurbs_circle, periodic_bspline
 from .knots import clamped_knots, de_boor, knot_domain, uniform_knots, validate_knots
 from .spline_interpolation import interpolating_bspline, solve_banded
 
-# -- surfaces: patches, B-spline/NURBS surfaces, patch sets, meshes (issue 4) --
+# -- surfaces: patches, B-spline/NURBS surfaces, patch sets, meshes --
 from .bspline_surface import (
     BSplineSurface,
     extrude,

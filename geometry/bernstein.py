@@ -23,7 +23,8 @@ import numpy as np
 
 from .validation import GeometryError, as_float_array, as_int, as_parameter, as_scalar, require_finite
 
-#: Floats of de Casteljau work space per block (~1 MiB: stays in cache, measured fastest here).
+#: Floats of de Casteljau work space per block (~1 MiB, so a block stays in cache; docs/benchmarks.md
+#: compares blocked and whole-array evaluation).
 _BLOCK_FLOATS = 1 << 17
 #: Highest degree of the direct Bernstein formula: C(n, i) overflows float64 past n = 1029.
 MAX_BERNSTEIN_DEGREE = 1000
@@ -119,9 +120,9 @@ def bernstein_sum(points: np.ndarray, t: np.ndarray) -> np.ndarray:
     parameters at a time (like :func:`de_casteljau`) in an ``(n + 1, k)``
     work space of contiguous rows, and one matrix product with the points
     sums each block; each basis value is rounded as in :func:`bernstein`.
-    The powers use ``pow``: cumulative products ``t^i = t^(i-1) t`` were
-    twice as fast but, measured by benchmarks/bezier_precision.py, raised the
-    worst error from 1.12 to 2.24 eps at degree 20 (0.64 to 2.24 at 30).
+    The powers use ``pow``, not cumulative products ``t^i = t^(i-1) t``:
+    those are cheaper but round worse at high degrees (docs/curves.md has
+    the measured errors of both).
     """
     n = points.shape[0] - 1
     flat = t.reshape(-1)

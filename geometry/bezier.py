@@ -34,7 +34,7 @@ class BezierCurve(Rational, Curve):
 
     ``control_points``: array-like ``(n + 1, d)``, any ``n >= 0`` and ``d >= 1``.
     ``weights``: optional ``(n + 1,)``; given, the curve is rational. Weights may
-    be zero or negative (the seed's w1 = 0 and w1 = -0.5 figures), but the
+    be zero or negative (the rational Bezier figures' w1 = 0 and w1 = -0.5), but the
     denominator ``w(t) = sum_i b_i^n(t) w_i`` must not vanish on [0, 1]; the
     constructor checks this exactly (Bernstein root isolation) and names the
     parameter where it does. Parameters outside [0, 1] are a ``DomainError``.
@@ -75,7 +75,7 @@ class BezierCurve(Rational, Curve):
     def from_homogeneous(cls, homogeneous) -> "BezierCurve":
         """Inverse of :meth:`homogeneous`: rows ``(w P, w)`` ``(n + 1, d + 1)`` -> a rational curve.
 
-        A row ``(0, 0)`` (weight 0, as the seed's ``w1 = 0``) carries no point:
+        A row ``(0, 0)`` (weight 0, as in the rational Bezier figure ``w1 = 0``) carries no point:
         any point gives the same curve, and the midpoint of its neighbours'
         points is used. A row ``(v, 0)`` with ``v != 0`` is a point at
         infinity, which ``(control_points, weights)`` cannot represent: error.
@@ -229,7 +229,7 @@ class BezierCurve(Rational, Curve):
     def to_hermite(self) -> "HermiteCurve":
         """The polynomial curve of degree <= 3 as a cubic Hermite curve.
 
-        The seed's relation read backwards: ``m0 = P'(0) = 3 (P_1 - P_0)``,
+        The Bezier-Hermite endpoint relation read backwards: ``m0 = P'(0) = 3 (P_1 - P_0)``,
         ``m1 = P'(1) = 3 (P_3 - P_2)`` (lower degrees are elevated to 3 first).
         """
         from .hermite import HermiteCurve

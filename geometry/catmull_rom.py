@@ -1,14 +1,14 @@
 """Catmull-Rom splines on non-uniform knots (uniform, centripetal, chordal, any alpha).
 
-Knots (the seed's "ways of setting parameter values"): ``t_0 = 0`` and
+Knots (the ways of setting the parameter values ``t_k``): ``t_0 = 0`` and
 
     t_k = t_(k-1) + |P_k - P_(k-1)|^alpha
 
 with ``alpha = 0`` (uniform), ``1/2`` (centripetal) or ``1`` (chordal).
 
 The span ``[t_k, t_(k+1)]`` is the cubic ``x_k(t)`` built from the four
-points ``P_(k-1), P_k, P_(k+1), P_(k+2)`` by the seed's three-step pyramid
-(the Barry-Goldman construction): lines, then quadratics, then the cubic,
+points ``P_(k-1), P_k, P_(k+1), P_(k+2)`` by the three-step Barry-Goldman
+pyramid: lines, then quadratics, then the cubic,
 
     l_j(t) = ((t_(j+1) - t) P_j + (t - t_j) P_(j+1)) / (t_(j+1) - t_j)           j = k-1, k, k+1
     q_j(t) = ((t_(j+1) - t) l_(j-1) + (t - t_(j-1)) l_j) / (t_(j+1) - t_(j-1))    j = k, k+1
@@ -34,7 +34,7 @@ Ends of an open curve:
   every point, and its end derivative is the chord direction
   ``(P_1 - P_0) / (t_1 - t_0)``.
 * ``endpoints="guide"``: no phantoms; the first and last points only shape
-  the end tangents (the seed's ``x_(k-1), x_(k+2)`` window), so the curve runs
+  the end tangents (the ``x_(k-1) .. x_(k+2)`` window of each span), so the curve runs
   from ``P_1`` to ``P_(n-2)``.
 
 Closed curves wrap the point list: the closing chord ``P_(n-1) -> P_0`` gets
@@ -313,7 +313,7 @@ class CatmullRomSpline(Curve):
         in Taylor form about the span start, ``c_0 + c_1 u + c_2 u^2 + c_3 u^3``
         with ``u = t - t_k`` (from the span's Bezier points, computed once),
         by Horner's rule: 3 multiply-adds per coordinate after a table lookup.
-        ``method="pyramid"``: the seed's three interpolation steps on the
+        ``method="pyramid"``: the Barry-Goldman pyramid's three interpolation steps on the
         span's window (the definition the other forms are tested against).
         ``method="bezier"``: the span's cubic Bezier form. All three agree to
         round-off.

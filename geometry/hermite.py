@@ -1,6 +1,6 @@
 """Cubic Hermite curves and piecewise-cubic C1 Hermite splines.
 
-The seed's cubic ``x(u) = a0 + a1 u + a2 u^2 + a3 u^3`` on ``u`` in [0, 1] is
+The cubic ``x(u) = a0 + a1 u + a2 u^2 + a3 u^3`` on ``u`` in [0, 1] is
 fixed by the end values ``x(0) = p0``, ``x(1) = p1`` and end derivatives
 ``x'(0) = m0``, ``x'(1) = m1``:
 
@@ -86,7 +86,7 @@ class HermiteCurve(Curve):
 
     @property
     def coefficients(self) -> np.ndarray:
-        """The seed's ``a0..a3`` as rows of a ``(4, d)`` array (read-only)."""
+        """The power-basis coefficients ``a0..a3`` as rows of a ``(4, d)`` array (read-only)."""
         return self._coefficients
 
     @property

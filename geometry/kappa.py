@@ -39,9 +39,8 @@ radius, which makes the epsilon and the tolerance relative and keeps
 similarity transforms commuting with the solve.
 
 Convergence. The plain iteration (steps 1-4) converges linearly, at a rate
-that approaches 1 as the number of points grows (step ratio on jittered
-circles, measured by benchmarks/kappa_speed.py: 0.94 at 10 points, 0.987
-at 30, 0.9985 at 100): sliding
+that approaches 1 as the number of points grows (docs/splines-catmull-rom-kappa.md
+gives the measured step ratios): sliding
 the joins tangentially along nearly coincident neighbouring parabolas
 barely changes the conditions, so that error mode decays slowly. The solver
 therefore switches, once a plain step is below :data:`NEWTON_SWITCH`, to

@@ -317,8 +317,7 @@ def _blossom(knots: np.ndarray, p: int, coefficients: np.ndarray, span: np.ndarr
     points (the blossoming principle). Returns ``(m, D)``.
 
     Each ``d_j`` is stored as a ``(D, m)`` array so every update runs over
-    the long parameter axis (about 4x faster than ``(m, p + 1, D)`` blocks
-    with a short trailing axis).
+    the long parameter axis rather than a short trailing one.
     """
     columns = np.ascontiguousarray(coefficients.T)
     first = span - p

@@ -1,7 +1,7 @@
-"""Quaternions for 3D rotation, following the seed's "scalar + vector" view.
+"""Quaternions for 3D rotation, in the "scalar + vector" view.
 
 A quaternion is ``q = a + v`` with scalar ``a = w`` and vector
-``v = (x, y, z)``. The seed's product is
+``v = (x, y, z)``. The product is defined as
 
     (a1 + v1)(a2 + v2) = a1 a2 - v1 . v2  +  a1 v2 + a2 v1 + v1 x v2
 
@@ -37,7 +37,7 @@ ORTHONORMAL_TOLERANCE = 1e-6
 def hamilton_product(p, q) -> np.ndarray:
     """Quaternion product of arrays ``(..., 4)`` in ``(w, x, y, z)`` order (broadcasting).
 
-    The seed's formula: scalar ``a1 a2 - v1 . v2``, vector ``a1 v2 + a2 v1 + v1 x v2``.
+    The scalar + vector formula: scalar ``a1 a2 - v1 . v2``, vector ``a1 v2 + a2 v1 + v1 x v2``.
     Inputs must be finite; a product that overflows float64 is a GeometryError.
     """
     p = _as_quaternions(p, "p")
@@ -88,7 +88,7 @@ def _perpendicular(unit: np.ndarray) -> np.ndarray:
 class Quaternion:
     """Immutable quaternion ``w + x i + y j + z k`` (float64 components).
 
-    Operators: ``q * r`` (the seed's product), ``q * s`` / ``s * q`` for a real
+    Operators: ``q * r`` (:func:`hamilton_product`), ``q * s`` / ``s * q`` for a real
     scalar ``s``, ``q + r``, ``q - r``, ``-q``; ``==`` compares components
     exactly. A quaternion used as a rotation need not be unit length; methods
     that need the unit quaternion (``rotate``, ``to_matrix``,
@@ -353,7 +353,7 @@ class Quaternion:
     def rotate(self, v):
         """Rotate points/vectors ``v`` of shape ``(3,)`` or ``(N, 3)`` (any ``(..., 3)``).
 
-        The seed's explicit axis-angle formula (cheaper than two quaternion
+        The explicit axis-angle formula (cheaper than two quaternion
         products), with ``w`` the unit axis and ``theta`` the angle of
         :meth:`to_axis_angle`:
 
@@ -449,7 +449,7 @@ def slerp(q0, q1, t):
 def reflect(f, x):
     """Reflect points ``x`` ``(3,)`` or ``(N, 3)`` across the plane through 0 orthogonal to ``f``.
 
-    The seed's ``R_f(x) = -f x f^-1`` with pure-vector quaternions (``f^-1 =
+    Reflections as quaternions: ``R_f(x) = -f x f^-1`` with pure-vector quaternions (``f^-1 =
     -f / |f|^2``, and ``f`` is normalized first: the plane depends only on its
     direction), evaluated by quaternion products; it equals the familiar
     ``x - 2 (x.f) f / |f|^2``. ``f``: a non-zero 3D vector, or a Quaternion

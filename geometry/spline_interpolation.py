@@ -1,7 +1,7 @@
 """C2 cubic spline interpolation through points, returned as a B-spline.
 
-The seed's question for cubic splines is "given values as only input, set
-the derivatives automatically". Catmull-Rom answers it locally (C1, each
+The question for cubic splines is "given values as only input, set the
+derivatives automatically". Catmull-Rom answers it locally (C1, each
 tangent from its neighbours); the interpolating cubic spline answers it
 globally: the unique C2 cubic through ``P_0 .. P_(m-1)`` at parameters
 ``t_0 < .. < t_(m-1)`` plus two end conditions. In B-spline form (clamped
