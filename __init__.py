@@ -28,6 +28,8 @@ _EXPORTS: dict[str, str] = {
             # surfaces
             "BezierPatch", "BSplineSurface", "PatchSet", "Mesh", "nurbs_sphere", "nurbs_torus", "nurbs_cylinder",
             "surface_of_revolution", "extrude", "ruled", "load_mesh",
+            # Newell's tea set (package data)
+            "teapot", "teacup", "teaspoon", "tea_set",
             # rotations
             "Quaternion", "slerp",
         ],

@@ -39,7 +39,7 @@ from .bspline_surface import (
     surface_of_revolution,
 )
 from .mesh import Mesh, load_mesh, load_obj, load_ply, load_stl
-from .models import DEMO_MODELS, demo_model
+from .models import DEMO_MODELS, TEA_SET, demo_model, tea_set, tea_set_path, teacup, teapot, teaspoon
 from .patch import BezierPatch
 from .patchset import EdgeContinuity, PatchSet, SharedEdge
 from .tessellate import chordal_error_bound, edge_segment_count, patch_segment_counts, tessellation_levels

@@ -91,6 +91,62 @@ class Mesh:
         length = np.linalg.norm(cross, axis=1, keepdims=True)
         return np.divide(cross, length, out=np.zeros_like(cross), where=length > 0)
 
+    def welded(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(positions (K, 3), triangles (M, 3))`` with bit-identical positions merged into one vertex.
+
+        The tessellators give both sides of a shared patch edge, and every
+        point of a collapsed edge (a pole), the same coordinates, so the
+        welded triangles show the surface's connectivity.
+        """
+        positions, inverse = np.unique(self.positions + 0.0, axis=0, return_inverse=True)  # + 0.0: -0.0 -> 0.0
+        return positions, inverse.reshape(-1)[self.triangles]
+
+    def signed_volume(self) -> float:
+        """Volume enclosed by the surface (divergence theorem), positive when the winding faces outward.
+
+        ``sum det(a, b, c) / 6`` over the triangles, after welding
+        (:meth:`welded`). Each open boundary loop (a chain of edges used by one
+        triangle) is closed by a fan from the mean of its vertices, so an
+        open model such as the teapot's rim, spout or handle end still
+        measures the volume it bounds; for a closed mesh the fans are empty.
+        """
+        positions, triangles = self.welded()
+        a, b, c = (positions[triangles[:, k]] for k in range(3))
+        volume = float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum())
+        directed = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+        _, first, uses = np.unique(np.sort(directed, axis=1), axis=0, return_index=True, return_counts=True)
+        boundary = directed[first[uses == 1]]
+        if boundary.size:
+            members, local = np.unique(boundary, return_inverse=True)
+            local = local.reshape(-1, 2)
+            loops = _edge_components(local, members.size)  # loop label of each boundary vertex
+            sums = np.zeros((loops.max() + 1, 3))
+            np.add.at(sums, loops, positions[members])
+            centres = sums / np.bincount(loops)[:, None]
+            labels = loops[local[:, 0]]
+            start, end = positions[boundary[:, 0]], positions[boundary[:, 1]]
+            volume += float(np.einsum("ij,ij->i", centres[labels], np.cross(end, start)).sum())
+        return volume / 6.0
+
+    def compacted(self) -> "Mesh":
+        """The same triangles without the vertices no triangle uses (indices renumbered, order kept).
+
+        The tessellators keep one vertex block per patch, so the corners that
+        only collapsed triangles used (at poles) stay behind unreferenced;
+        the file writers save this compacted mesh.
+        """
+        used = np.zeros(self.vertex_count, dtype=bool)
+        used[self.triangles.reshape(-1)] = True
+        if used.all():
+            return self
+        renumber = np.cumsum(used) - 1
+        return Mesh(
+            self.positions[used],
+            renumber[self.triangles],
+            None if self.normals is None else self.normals[used],
+            None if self.uvs is None else self.uvs[used],
+        )
+
     @staticmethod
     def merge(meshes) -> "Mesh":
         """One mesh holding all of ``meshes`` (indices offset); normals/uvs kept if every mesh has them."""
@@ -115,20 +171,24 @@ class Mesh:
         writers[suffix](path)
 
     def save_obj(self, path) -> None:
-        """Wavefront OBJ (text): ``v``, ``vt``, ``vn`` lines that round-trip float64 exactly, 1-based faces."""
+        """Wavefront OBJ (text): ``v``, ``vt``, ``vn`` lines that round-trip float64 exactly, 1-based faces.
+
+        Writes :meth:`compacted`: only the vertices some triangle uses.
+        """
+        mesh = self.compacted()
         parts = ["# curvepatch mesh\n"]
-        parts.append(_format_rows("v", self.positions))
-        if self.uvs is not None:
-            parts.append(_format_rows("vt", self.uvs))
-        if self.normals is not None:
-            parts.append(_format_rows("vn", self.normals))
-        one = self.triangles + 1
-        if self.uvs is not None and self.normals is not None:
+        parts.append(_format_rows("v", mesh.positions))
+        if mesh.uvs is not None:
+            parts.append(_format_rows("vt", mesh.uvs))
+        if mesh.normals is not None:
+            parts.append(_format_rows("vn", mesh.normals))
+        one = mesh.triangles + 1
+        if mesh.uvs is not None and mesh.normals is not None:
             corners = np.repeat(one, 3, axis=1)
             faces = _format_rows("f", corners, "%d/%d/%d %d/%d/%d %d/%d/%d")
-        elif self.normals is not None:
+        elif mesh.normals is not None:
             faces = _format_rows("f", np.repeat(one, 2, axis=1), "%d//%d %d//%d %d//%d")
-        elif self.uvs is not None:
+        elif mesh.uvs is not None:
             faces = _format_rows("f", np.repeat(one, 2, axis=1), "%d/%d %d/%d %d/%d")
         else:
             faces = _format_rows("f", one, "%d %d %d")
@@ -148,39 +208,59 @@ class Mesh:
         """PLY: vertices ``x y z [nx ny nz] [s t]`` as double, faces as ``list uchar int``.
 
         ``binary=True`` writes ``binary_little_endian 1.0``, else ``ascii 1.0``.
+        Writes :meth:`compacted`: only the vertices some triangle uses.
         """
+        mesh = self.compacted()
         names = ["x", "y", "z"]
-        columns = [self.positions]
-        if self.normals is not None:
+        columns = [mesh.positions]
+        if mesh.normals is not None:
             names += ["nx", "ny", "nz"]
-            columns.append(self.normals)
-        if self.uvs is not None:
+            columns.append(mesh.normals)
+        if mesh.uvs is not None:
             names += ["s", "t"]
-            columns.append(self.uvs)
+            columns.append(mesh.uvs)
         vertices = np.concatenate(columns, axis=1)
         header = [
             "ply",
             f"format {'binary_little_endian' if binary else 'ascii'} 1.0",
             "comment curvepatch mesh",
-            f"element vertex {self.vertex_count}",
+            f"element vertex {mesh.vertex_count}",
             *[f"property double {name}" for name in names],
-            f"element face {self.triangle_count}",
+            f"element face {mesh.triangle_count}",
             "property list uchar int vertex_indices",
             "end_header",
         ]
         head = ("\n".join(header) + "\n").encode("ascii")
         if binary:
             face_type = np.dtype([("count", "u1"), ("indices", "<i4", (3,))])
-            faces = np.zeros(self.triangle_count, dtype=face_type)
+            faces = np.zeros(mesh.triangle_count, dtype=face_type)
             faces["count"] = 3
-            faces["indices"] = self.triangles
+            faces["indices"] = mesh.triangles
             body = vertices.astype("<f8").tobytes() + faces.tobytes()
         else:
             body = (
                 _format_rows("", vertices)
-                + _format_rows("3", self.triangles, "%d %d %d")
+                + _format_rows("3", mesh.triangles, "%d %d %d")
             ).encode("ascii")
         write_atomic(path, head + body)
+
+
+def _edge_components(edges: np.ndarray, vertex_count: int) -> np.ndarray:
+    """Connected-component label ``(vertex_count,)`` of each vertex under ``edges (E, 2)`` (union-find)."""
+    parent = np.arange(vertex_count)
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for a, b in edges.tolist():
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+    roots = np.array([find(x) for x in range(vertex_count)])
+    return np.unique(roots, return_inverse=True)[1]
 
 
 def _format_rows(tag: str, rows: np.ndarray, fmt: str | None = None) -> str:

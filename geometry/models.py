@@ -1,6 +1,12 @@
-"""Procedural demo models shipped with the package (the Utah teapot file is not part of it).
+"""Models shipped with the package: Newell's tea set (package data) and procedural demo models.
 
-Each builder returns a fresh model that has ``tessellate(...)`` and
+The tea set: :func:`teapot`, :func:`teacup` and :func:`teaspoon` read the
+patch files in ``geometry/data/`` (see its README for where the data came
+from) with :mod:`importlib.resources`, so they work from any directory and
+from a wheel or an editable install. All three are z-up, bicubic and
+oriented outward by default.
+
+The demo builders return a fresh model that has ``tessellate(...)`` and
 ``bounding_box()``: exact NURBS quadrics (sphere, torus), a surface of
 revolution (a vase from a cubic B-spline profile) and a bicubic Bezier
 patch set (a rippled "wave" sheet whose patches join C2).
@@ -8,6 +14,9 @@ patch set (a rippled "wave" sheet whose patches join C2).
 
 from __future__ import annotations
 
+import functools
+from importlib import resources
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -16,7 +25,10 @@ from .validation import GeometryError, as_int
 from .bspline import BSplineCurve
 from .bspline_surface import BSplineSurface, nurbs_sphere, nurbs_torus, surface_of_revolution
 from .knots import clamped_knots
-from .patchset import PatchSet
+from .patchset import PatchSet, check_orient
+
+#: The models of Newell's tea set shipped as package data (``geometry/data/NAME.txt``).
+TEA_SET = ("teapot", "teacup", "teaspoon")
 
 #: The vase profile in the ``xz`` plane (``x`` = radius, ``z`` = height), bottom centre first.
 VASE_PROFILE = np.array(
@@ -79,3 +91,63 @@ def demo_model(name: str) -> BSplineSurface | PatchSet:
     if not isinstance(name, str) or name not in DEMO_MODELS:
         raise GeometryError(f"name: unknown demo model {name!r}; choose one of {sorted(DEMO_MODELS)}")
     return DEMO_MODELS[name]()
+
+
+# -- the tea set ---------------------------------------------------------------------------------
+def _tea_set_file(name: str):
+    if not isinstance(name, str) or name not in TEA_SET:
+        raise GeometryError(f"name: unknown tea set model {name!r}; choose one of {', '.join(TEA_SET)}")
+    return resources.files(__package__).joinpath("data", f"{name}.txt")
+
+
+def tea_set_path(name: str) -> Path:
+    """The packaged patch file of tea set model ``name`` (one of :data:`TEA_SET`), for tools that take a path.
+
+    The file is in the classic teapot text format (:mod:`geometry.patch_files`)
+    with the patches as the source data orders them.
+    """
+    return Path(str(_tea_set_file(name)))
+
+
+def tea_set(name: str, orient: str | None = "outward") -> PatchSet:
+    """Tea set model ``name`` (one of :data:`TEA_SET`) as a :class:`PatchSet`, z-up.
+
+    ``orient``: ``"outward"`` (default, normals point out of each piece) or
+    ``None`` (the file's patch order); see :meth:`PatchSet.load`. The sets
+    are immutable, so every call with the same arguments returns the same one.
+    """
+    _tea_set_file(name)
+    check_orient(orient)
+    return _load_tea_set(name, orient)
+
+
+@functools.lru_cache(maxsize=None)
+def _load_tea_set(name: str, orient: str | None) -> PatchSet:
+    text = _tea_set_file(name).read_text(encoding="ascii")
+    return PatchSet.loads(text, f"curvepatch.geometry/data/{name}.txt", orient=orient)
+
+
+def teapot(orient: str | None = "outward") -> PatchSet:
+    """The Utah teapot: 32 bicubic patches, 306 control points, z-up, x -3 .. 3.434, y -2 .. 2, z 0 .. 3.15.
+
+    Rim, body, handle, spout, lid and bottom; the lid apex ``(0, 0, 3.15)``
+    and the bottom centre ``(0, 0, 0)`` are collapsed patch edges (poles).
+    ``orient``: see :func:`tea_set`.
+    """
+    return tea_set("teapot", orient)
+
+
+def teacup(orient: str | None = "outward") -> PatchSet:
+    """Newell's teacup: 26 bicubic patches (cup and handle), z-up, radius about 0.98, z 0 .. 0.86.
+
+    ``orient``: see :func:`tea_set`.
+    """
+    return tea_set("teacup", orient)
+
+
+def teaspoon(orient: str | None = "outward") -> PatchSet:
+    """Newell's teaspoon: 16 bicubic patches, z-up as converted (the handle runs along z from -1 to 0.21).
+
+    ``orient``: see :func:`tea_set`.
+    """
+    return tea_set("teaspoon", orient)

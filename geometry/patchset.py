@@ -1,13 +1,9 @@
 """Sets of Bezier patches with shared-edge topology (the Utah teapot and friends).
 
-Two patch edges are *shared* when their corner control points coincide
-(bit-for-bit, either orientation) and their curves stay within 5% of the
-edge length of each other (two halves of one closed boundary loop, like the
-open end of the teapot's handle, share corners but are not neighbours);
-among several candidates the closest curves pair first. A shared edge is C0 when both edge
-curves agree (gap 0: identical control points give bit-identical curve
-points) and G1 when the two patches' normals agree along it; the seed's
-"hard to maintain continuity across patches" is what
+The topology (which patch edges are shared, how continuously the patches
+meet there, and their orientation) is :mod:`geometry.patch_topology`; the
+file format (``PatchSet.load`` / ``save``) is :mod:`geometry.patch_files`.
+"The hard part is maintaining continuity across patches" is what
 :meth:`PatchSet.edge_continuity` measures.
 
 Tessellation is crack-free: segment counts are unified over chains of
@@ -16,18 +12,10 @@ edges, so counts propagate across neighbours), every C0 shared edge gets its
 vertices from one evaluation of its edge curve, copied to both patches, and
 every patch corner is its exact control point. The result has no T-junctions
 and no cracks: the vertices on a shared edge are bit-identical on both sides.
-
-File format (``PatchSet.load`` / ``save``), as in ``shared/data/teapot.txt``:
-a line with the patch count; one line per patch with 16 one-based vertex
-indices (row-major 4x4 control net, ``index[4 i + j]`` is ``P_ij``); a line
-with the vertex count; one ``x, y, z`` line per vertex. Fields are separated
-by commas and/or spaces; blank lines are ignored.
 """
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass
 import numpy as np
 
 from .validation import GeometryError, as_float_array, as_instances, as_int, as_int_array, require_finite
@@ -35,53 +23,21 @@ from .bernstein import de_casteljau
 from .files import write_atomic
 from .mesh import Mesh, read_bytes
 from .patch import BezierPatch
+from .surface import Surfaces
+from .patch_files import format_patch_text, parse_patch_text
+from .patch_topology import (EDGE_SAMPLES, EdgeContinuity, SharedEdge, edge_continuity, find_shared_edges,
+                             orientation_flips, project, reversed_u)
 from .tessellate import (EDGES, counts_from_numerators, edge_coefficients, grid_triangles, patch_count_numerators, resolution,
                          tessellation_levels)
 
-#: Parameter samples per edge for the continuity report and the pairing of candidate edges.
-_EDGE_SAMPLES = 17
-#: Edges with coinciding corners pair only if their curves stay this close (relative to the edge length):
-#: two halves of one closed boundary loop (the teapot handle's open end) share corners but are far apart.
-_NEAR_CURVE = 0.05
+__all__ = ["EdgeContinuity", "PatchSet", "SharedEdge", "ORIENTATIONS"]
+
 #: Edges whose curves differ by at most this (relative to the set's size) share their vertices.
 _SAME_CURVE = 1e-12
-_SEPARATORS = re.compile(r"\s*,\s*|\s+")
-
-
-@dataclass(frozen=True)
-class SharedEdge:
-    """Edge ``edge_a`` of patch ``patch_a`` meets edge ``edge_b`` of ``patch_b``.
-
-    ``reversed``: the two edges run in opposite parameter directions.
-    ``gap``: max distance between the two edge curves at matching
-    parameters (0.0 exactly for identical control points).
-    """
-
-    patch_a: int
-    edge_a: str
-    patch_b: int
-    edge_b: str
-    reversed: bool
-    gap: float
-
-
-@dataclass(frozen=True)
-class EdgeContinuity:
-    """Continuity of one shared edge: ``gap`` (C0, model units) and ``angle`` (G1, radians)."""
-
-    edge: SharedEdge
-    gap: float
-    angle: float
-
-    @property
-    def is_c0(self) -> bool:
-        return self.gap == 0.0
-
-
-def _edge_parameters(edge: str, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(u, v)`` of the points at edge parameter ``t`` on edge ``edge``."""
-    fixed = np.zeros_like(t) if edge.endswith("0") else np.ones_like(t)
-    return (fixed, t) if edge.startswith("u") else (t, fixed)
+#: Values of the ``orient`` argument: ``"outward"`` (orient every connected piece outward) or ``None`` (as given).
+ORIENTATIONS = ("outward", None)
+#: Segments per patch direction of the coarse mesh whose signed volume picks each piece's outward side.
+_ORIENT_SEGMENTS = 6
 
 
 def _slot(patch: int, edge: str) -> int:
@@ -100,16 +56,13 @@ def _edge_block_indices(edge: str, nu: int, nv: int) -> np.ndarray:
     return np.arange(nu + 1) * (nv + 1) + nv
 
 
-def _project(homogeneous: np.ndarray) -> np.ndarray:
-    return homogeneous[..., :-1] / homogeneous[..., -1:]
+def check_orient(orient) -> None:
+    """A GeometryError naming ``orient`` unless it is one of :data:`ORIENTATIONS`."""
+    if orient not in ORIENTATIONS:
+        raise GeometryError(f"orient: expected 'outward' or None (keep the file's patch order), got {orient!r}")
 
 
-def _polygon_length(homogeneous: np.ndarray) -> float:
-    """Length of an edge's (projected) control polygon: an upper bound of the curve's length."""
-    return float(np.linalg.norm(np.diff(_project(homogeneous), axis=0), axis=1).sum())
-
-
-class PatchSet:
+class PatchSet(Surfaces):
     """An ordered collection of :class:`BezierPatch` (same dimension) with shared-edge topology.
 
     Sets made by :meth:`from_indexed` / :meth:`load` also keep their vertex
@@ -159,102 +112,35 @@ class PatchSet:
         return result
 
     @classmethod
-    def load(cls, path) -> "PatchSet":
-        """Read the teapot text format (module docstring); any defect raises naming ``file:line``.
+    def load(cls, path, *, orient: str | None = "outward") -> "PatchSet":
+        """Read a patch file (:mod:`geometry.patch_files`); any defect raises naming ``file:line``.
 
         A malformed file (empty, truncated, wrong counts, non-numeric or
         non-finite fields, indices out of range, trailing content) never
-        yields a partial set.
+        yields a partial set. ``orient="outward"`` (the default) returns
+        :meth:`oriented`: every connected piece consistently oriented with its
+        normals ``Su x Sv`` pointing out of the volume it bounds (the Utah
+        teapot file's patches face into the pot). ``orient=None`` keeps the
+        patches exactly as the file gives them.
         """
-        text = read_bytes(path, "patch set").decode("utf-8", errors="replace")
-        lines = [(number, line.strip()) for number, line in enumerate(text.splitlines(), start=1) if line.strip()]
-        if not lines:
-            raise GeometryError(f"{path}: the file is empty; expected the patch count on line 1")
-        cursor = 0
+        check_orient(orient)
+        return cls.loads(read_bytes(path, "patch set").decode("utf-8", errors="replace"), str(path), orient=orient)
 
-        def next_line(what: str) -> tuple[int, list[str]]:
-            nonlocal cursor
-            if cursor >= len(lines):
-                last = lines[-1][0] if lines else 0
-                raise GeometryError(f"{path}:{last + 1}: unexpected end of file; expected {what}")
-            number, content = lines[cursor]
-            cursor += 1
-            fields = _SEPARATORS.split(content)
-            if "" in fields:
-                raise GeometryError(f"{path}:{number}: empty field in {content!r} (doubled or trailing separator)")
-            return number, fields
-
-        def count_line(what: str) -> tuple[int, int]:
-            number, fields = next_line(what)
-            if len(fields) != 1:
-                raise GeometryError(f"{path}:{number}: {what}: expected one integer, got {len(fields)} fields")
-            try:
-                value = int(fields[0])
-            except ValueError:
-                raise GeometryError(f"{path}:{number}: {what}: expected an integer, got {fields[0]!r}") from None
-            if value < 1:
-                raise GeometryError(f"{path}:{number}: {what}: must be >= 1, got {value}")
-            return number, value
-
-        _, patch_count = count_line("the patch count")
-        index_rows, index_lines = [], []
-        for p in range(patch_count):
-            number, fields = next_line(f"patch line {p + 1} of {patch_count} (16 vertex indices)")
-            if len(fields) != 16:
-                raise GeometryError(
-                    f"{path}:{number}: patch {p + 1}: expected 16 vertex indices, got {len(fields)} "
-                    "(is the patch count right?)"
-                )
-            row = []
-            for k, field in enumerate(fields):
-                try:
-                    row.append(int(field))
-                except ValueError:
-                    raise GeometryError(
-                        f"{path}:{number}: patch {p + 1}, field {k + 1}: expected an integer vertex index, got {field!r}"
-                    ) from None
-            index_rows.append(row)
-            index_lines.append(number)
-        _, vertex_count = count_line("the vertex count")
-        vertices = np.empty((vertex_count, 3))
-        for k in range(vertex_count):
-            number, fields = next_line(f"vertex line {k + 1} of {vertex_count} (x, y, z)")
-            if len(fields) != 3:
-                raise GeometryError(f"{path}:{number}: vertex {k + 1}: expected 3 coordinates, got {len(fields)}")
-            for c, field in enumerate(fields):
-                try:
-                    value = float(field)
-                except ValueError:
-                    raise GeometryError(
-                        f"{path}:{number}: vertex {k + 1}, {'xyz'[c]}: expected a number, got {field!r}"
-                    ) from None
-                if not np.isfinite(value):
-                    raise GeometryError(f"{path}:{number}: vertex {k + 1}, {'xyz'[c]}: non-finite value {field!r}")
-                vertices[k, c] = value
-        if cursor < len(lines):
-            number, content = lines[cursor]
-            raise GeometryError(
-                f"{path}:{number}: unexpected content {content[:40]!r} after the last vertex "
-                f"(the file announced {vertex_count} vertices)"
-            )
-        indices = np.array(index_rows, dtype=np.int64)
-        for p, (row, number) in enumerate(zip(indices, index_lines)):
-            bad = np.flatnonzero((row < 1) | (row > vertex_count))
-            if bad.size:
-                k = int(bad[0])
-                raise GeometryError(
-                    f"{path}:{number}: patch {p + 1}, field {k + 1}: vertex index {int(row[k])} is out of range "
-                    f"1..{vertex_count} (indices are one-based)"
-                )
-        return cls.from_indexed(vertices, indices - 1)
+    @classmethod
+    def loads(cls, text: str, source: str = "patch set", *, orient: str | None = "outward") -> "PatchSet":
+        """:meth:`load` from the text of a patch file; errors name ``source:line``."""
+        check_orient(orient)
+        vertices, indices = parse_patch_text(text, source)
+        patchset = cls.from_indexed(vertices, indices)
+        return patchset.oriented() if orient == "outward" else patchset
 
     def save(self, path) -> None:
-        """Write the teapot text format atomically (bicubic polynomial 3D patches only).
+        """Write the patch file format atomically (bicubic polynomial 3D patches only).
 
         Sets read from a file keep their vertex table; other sets get one
         vertex per distinct control point (bit-identical points merge).
         """
-        if self._vertices is not None:
+        if self._indices is not None:
             vertices, indices = self._vertices, self._indices
         else:
             for k, patch in enumerate(self._patches):
@@ -266,23 +152,56 @@ class PatchSet:
             nets = np.stack([p.control_net for p in self._patches]).reshape(-1, 3)
             vertices, inverse = np.unique(nets, axis=0, return_inverse=True)
             indices = inverse.reshape(-1, 4, 4)
-        lines = [str(indices.shape[0])]
-        lines += [",".join(str(int(i) + 1) for i in row.reshape(-1)) for row in indices]
-        lines.append(str(vertices.shape[0]))
-        lines += [",".join(repr(float(x)) for x in vertex) for vertex in vertices]
-        write_atomic(path, ("\n".join(lines) + "\n").encode("ascii"))
+        write_atomic(path, format_patch_text(vertices, indices).encode("ascii"))
 
     def flipped(self) -> "PatchSet":
         """The same surfaces with every patch's ``u`` and ``v`` swapped, so every normal ``Su x Sv`` flips.
 
-        The teapot file's patches are oriented with ``Su x Sv`` pointing into
-        the pot; ``PatchSet.load(path).flipped()`` has outward normals. An
-        indexed set keeps its vertex table (with transposed index grids).
+        An indexed set keeps its vertex table (with transposed index grids).
         """
         patches = [patch.transposed() for patch in self._patches]
         if self._indices is None:
             return PatchSet(patches)
         indices = np.ascontiguousarray(self._indices.transpose(0, 2, 1))
+        indices.setflags(write=False)
+        return PatchSet._indexed(patches, self._vertices, indices)
+
+    def oriented(self) -> "PatchSet":
+        """The same surfaces, each connected piece oriented consistently and outward (3D patches).
+
+        Patches are reversed in ``u`` (``T(u, v) = S(1 - u, v)``) where needed
+        so that neighbours agree across every shared edge
+        (:func:`geometry.patch_topology.orientation_flips`); then each
+        connected piece of the shared-edge graph whose coarse tessellation has
+        a negative :meth:`Mesh.signed_volume` is reversed as a whole, so the
+        normals point out of the volume it bounds (open boundary loops such as
+        the teapot's rim count as closed by flat fans). A set that is already
+        oriented comes back as it is. An indexed set keeps its vertex table
+        (index grids reversed along ``u`` for the reversed patches).
+        """
+        if self._patches[0].dimension != 3:
+            raise GeometryError(f"oriented: needs 3D patches, these have dimension {self._patches[0].dimension}")
+        flips, components = orientation_flips(len(self), self.shared_edges())
+        consistent = self._reversed_u(flips)
+        counts = np.full((len(self), 2), _ORIENT_SEGMENTS, dtype=np.int64)
+        mesh = consistent.tessellate_counts(counts)
+        block = (_ORIENT_SEGMENTS + 1) ** 2
+        piece = components[mesh.triangles[:, 0] // block]  # the connected piece of each triangle's patch
+        for c in range(int(components.max()) + 1):
+            triangles = mesh.triangles[piece == c]
+            if triangles.size and Mesh(mesh.positions, triangles).signed_volume() < 0.0:
+                flips[components == c] ^= True
+        return self._reversed_u(flips)
+
+    def _reversed_u(self, flags: np.ndarray) -> "PatchSet":
+        """This set with the patches where ``flags`` (``(P,)`` bool) is set reversed in ``u``; ``self`` if none."""
+        if not flags.any():
+            return self
+        patches = [reversed_u(p) if flag else p for p, flag in zip(self._patches, flags)]
+        if self._indices is None:
+            return PatchSet(patches)
+        indices = self._indices.copy()
+        indices[flags] = indices[flags, ::-1, :]
         indices.setflags(write=False)
         return PatchSet._indexed(patches, self._vertices, indices)
 
@@ -313,6 +232,15 @@ class PatchSet:
     def __repr__(self) -> str:
         return f"PatchSet({len(self)} patches)"
 
+    @property
+    def dimension(self) -> int:
+        """``d`` of every patch."""
+        return self._patches[0].dimension
+
+    def to_bezier(self) -> tuple[BezierPatch, ...]:
+        """The patches, in set order (the :class:`~geometry.surface.Surfaces` contract)."""
+        return self._patches
+
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lo, hi)`` of the surfaces (union of :meth:`BezierPatch.bounding_box`)."""
         boxes = [p.bounding_box() for p in self._patches]
@@ -324,81 +252,17 @@ class PatchSet:
 
     # -- topology ------------------------------------------------------------------------------
     def shared_edges(self) -> list[SharedEdge]:
-        """Pairs of patch edges with coinciding corners (collapsed edges excluded); see module doc."""
+        """Pairs of patch edges with coinciding corners (collapsed edges excluded); see :mod:`geometry.patch_topology`."""
         if self._shared is None:
-            self._shared = self._find_shared_edges()
+            self._shared = find_shared_edges(self._patches)
         return list(self._shared)
 
-    def _find_shared_edges(self) -> list[SharedEdge]:
-        t = np.linspace(0.0, 1.0, _EDGE_SAMPLES)
-        records = []  # (patch, edge, homogeneous edge points, start key, end key)
-        groups: dict[frozenset, list[int]] = {}
-        for p, patch in enumerate(self._patches):
-            h = patch.homogeneous()
-            net = patch.control_net
-            for edge in EDGES:
-                coefficients = edge_coefficients(h, edge)
-                points = edge_coefficients(net, edge)  # the edge's control points (projected)
-                if np.all(points == points[0]):
-                    continue  # a collapsed edge (a pole): no neighbour across it
-                start, end = (points[0] + 0.0).tobytes(), (points[-1] + 0.0).tobytes()  # + 0.0: -0.0 -> 0.0
-                groups.setdefault(frozenset((start, end)), []).append(len(records))
-                records.append((p, edge, coefficients, start, end))
-        candidates = []
-        for members in groups.values():
-            for x_pos, x in enumerate(members):
-                for y in members[x_pos + 1 :]:
-                    rx, ry = records[x], records[y]
-                    orientations = []
-                    if rx[3] == ry[3] and rx[4] == ry[4]:
-                        orientations.append(False)
-                    if rx[3] == ry[4] and rx[4] == ry[3]:
-                        orientations.append(True)
-                    curve_x = _project(de_casteljau(rx[2], t))
-                    length = max(_polygon_length(rx[2]), _polygon_length(ry[2]))
-                    for flipped in orientations:
-                        other = ry[2][::-1] if flipped else ry[2]
-                        gap = float(np.linalg.norm(curve_x - _project(de_casteljau(other, t)), axis=1).max())
-                        if gap <= _NEAR_CURVE * length:
-                            candidates.append((gap, x, y, flipped))
-        candidates.sort(key=lambda c: (c[0], c[1], c[2]))
-        used: set[int] = set()
-        shared = []
-        for gap, x, y, flipped in candidates:
-            if x in used or y in used:
-                continue
-            used.update((x, y))
-            shared.append(SharedEdge(records[x][0], records[x][1], records[y][0], records[y][1], flipped, gap))
-        shared.sort(key=lambda s: (s.patch_a, EDGES.index(s.edge_a)))
-        return shared
-
-    def edge_continuity(self, samples: int = _EDGE_SAMPLES) -> list[EdgeContinuity]:
+    def edge_continuity(self, samples: int = EDGE_SAMPLES) -> list[EdgeContinuity]:
         """Per shared edge: max position gap (C0) and max angle between the two normals (G1, radians).
 
-        The gap compares the two edge curves at ``samples`` matching
-        parameters, each evaluated by de Casteljau from its own control
-        points (so identical control points give exactly 0). The angle uses
-        each patch's own unit normal at its own parameters (limit normals at
-        collapsed corners). Patches must be 3D.
+        See :func:`geometry.patch_topology.edge_continuity`. Patches must be 3D.
         """
-        samples = as_int(samples, "samples", minimum=2)
-        t = np.linspace(0.0, 1.0, samples)
-        report = []
-        for shared in self.shared_edges():
-            a, b = self._patches[shared.patch_a], self._patches[shared.patch_b]
-            curve_a = edge_coefficients(a.homogeneous(), shared.edge_a)
-            curve_b = edge_coefficients(b.homogeneous(), shared.edge_b)
-            if shared.reversed:
-                curve_b = curve_b[::-1]
-            difference = _project(de_casteljau(curve_a, t)) - _project(de_casteljau(curve_b, t))
-            gap = float(np.linalg.norm(difference, axis=1).max())
-            normal_a = a.normal(*_edge_parameters(shared.edge_a, t))
-            normal_b = b.normal(*_edge_parameters(shared.edge_b, 1.0 - t if shared.reversed else t))
-            # atan2(|a x b|, a . b): accurate for tiny angles, where arccos(a . b) bottoms out near 2e-8.
-            sine = np.linalg.norm(np.cross(normal_a, normal_b), axis=1)
-            cosine = np.einsum("ij,ij->i", normal_a, normal_b)
-            report.append(EdgeContinuity(shared, gap, float(np.arctan2(sine, cosine).max())))
-        return report
+        return edge_continuity(self._patches, self.shared_edges(), as_int(samples, "samples", minimum=2))
 
     # -- tessellation ----------------------------------------------------------------------------
     def segment_counts(self, nu: int | None = None, nv: int | None = None, *, tolerance: float | None = None) -> np.ndarray:
@@ -530,7 +394,7 @@ class PatchSet:
             count = int(flat[_slot(a, shared.edge_a)])
             t = np.linspace(0.0, 1.0, count + 1)[1:-1]
             curve = edge_coefficients(self._patches[a].homogeneous(), shared.edge_a)
-            interior = _project(de_casteljau(curve, t))
+            interior = project(de_casteljau(curve, t))
             for patch, edge, flip in ((a, shared.edge_a, False), (shared.patch_b, shared.edge_b, shared.reversed)):
                 cu, cv = counts[patch]
                 block = offsets[patch] + _edge_block_indices(edge, int(cu), int(cv))[1:-1]

@@ -7,25 +7,25 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from curvepatch.geometry import BezierPatch, GeometryError, PatchSet, load_obj, load_ply, load_stl
+from curvepatch.geometry import BezierPatch, GeometryError, PatchSet, load_obj, load_ply, load_stl, models
 from curvepatch.geometry.tessellate import EDGES, chordal_error_bound, patch_segment_counts
-
-#: ``../shared/data/teapot.txt`` relative to the repository root.
-TEAPOT = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "teapot.txt"
 
 
 @pytest.fixture(scope="module")
 def teapot_path() -> Path:
-    if not TEAPOT.is_file():
-        pytest.fail(
-            f"the Utah teapot data is missing: expected {TEAPOT} (shared/data/teapot.txt next to the repository); "
-            "the project does not copy it in"
-        )
-    return TEAPOT
+    """The packaged teapot file (``geometry/data/teapot.txt``)."""
+    return models.tea_set_path("teapot")
+
+
+@pytest.fixture(scope="module")
+def teapot_file(teapot_path) -> PatchSet:
+    """The teapot as the file orders it (``orient=None``)."""
+    return PatchSet.load(teapot_path, orient=None)
 
 
 @pytest.fixture(scope="module")
 def teapot(teapot_path) -> PatchSet:
+    """The teapot as the loader gives it by default: oriented outward."""
     return PatchSet.load(teapot_path)
 
 
@@ -114,7 +114,8 @@ def dense_chordal_error(patch, mesh_block_positions, uvs, triangles, samples: in
 
 
 # -- the teapot ---------------------------------------------------------------------------------------
-def test_teapot_loads_with_its_documented_shape(teapot, teapot_path):
+def test_teapot_loads_with_its_documented_shape(teapot_file, teapot_path):
+    teapot = teapot_file
     assert len(teapot) == 32
     assert teapot.vertices.shape == (306, 3)
     assert all(p.degree == (3, 3) and not p.is_rational for p in teapot)
@@ -123,16 +124,16 @@ def test_teapot_loads_with_its_documented_shape(teapot, teapot_path):
     np.testing.assert_array_equal(teapot.vertices, vertices)
     np.testing.assert_array_equal(teapot[20].control_net[0, 0], [0.0, 0.0, 3.15])  # lid apex
     lo, hi = teapot.bounding_box()
-    # shared/data/README.md: x -3 .. 3.434 (control points reach 3.525), y -2 .. 2, z 0 .. 3.15.
+    # geometry/data/README.md: x -3 .. 3.434 (control points reach 3.525), y -2 .. 2, z 0 .. 3.15.
     np.testing.assert_allclose(lo, [-3.0, -2.0, 0.0], atol=1e-9)
     np.testing.assert_allclose(hi[1:], [2.0, 3.15], atol=1e-9)
     assert abs(hi[0] - 3.434) < 5e-4 and teapot.vertices[:, 0].max() == pytest.approx(3.525)
 
 
-def test_teapot_topology_matches_the_data(teapot, teapot_path):
+def test_teapot_topology_matches_the_data(teapot_file, teapot_path):
     indices, vertices = raw_teapot(teapot_path)
     expected, collapsed = coordinate_edge_pairs(indices, vertices)
-    found = {frozenset([(s.patch_a, s.edge_a), (s.patch_b, s.edge_b)]) for s in teapot.shared_edges()}
+    found = {frozenset([(s.patch_a, s.edge_a), (s.patch_b, s.edge_b)]) for s in teapot_file.shared_edges()}
     assert found == expected and len(found) == 52 and collapsed == 8
     # 48 of them share vertex indices; the body's bottom ring and the bottom's rim repeat the same
     # coordinates under other indices, so 4 are shared by position only.
@@ -179,7 +180,8 @@ def test_teapot_poles_have_finite_unit_limit_normals(teapot):
             np.testing.assert_allclose(teapot[k].normal(np.full(5, 1e-7), v), teapot[k].normal(np.zeros(5), v), atol=1e-6)
 
 
-def test_teapot_normals_point_inward_until_flipped(teapot):
+def test_teapot_file_normals_point_inward_until_flipped(teapot_file):
+    teapot = teapot_file
     u, v = np.meshgrid(np.linspace(0.1, 0.9, 5), np.linspace(0.1, 0.9, 5))
     for k in range(4, 12):  # the body: outward is away from the z axis
         radial = teapot[k].evaluate(u, v)[..., :2]
@@ -190,6 +192,56 @@ def test_teapot_normals_point_inward_until_flipped(teapot):
     np.testing.assert_array_equal(flipped.indices, teapot.indices.transpose(0, 2, 1))
     assert len(flipped.shared_edges()) == 52
     assert flipped.tessellate(4).normals[flipped.tessellate(4).positions[:, 2] == 3.15][:, 2].min() > 0.999  # apex up
+
+
+def test_loaded_teapot_is_oriented_outward_by_reversing_u(teapot, teapot_file):
+    # The file's patches all face inward and agree with each other, so every patch is reversed in u.
+    np.testing.assert_array_equal(teapot.indices, teapot_file.indices[:, ::-1, :])
+    np.testing.assert_array_equal(teapot.vertices, teapot_file.vertices)
+    for oriented, stored in zip(teapot, teapot_file):
+        np.testing.assert_array_equal(oriented.control_net, stored.control_net[::-1])
+    u, v = np.meshgrid(np.linspace(0.1, 0.9, 5), np.linspace(0.1, 0.9, 5))
+    for k in range(4, 12):  # the body: outward is away from the z axis
+        radial = teapot[k].evaluate(u, v)[..., :2]
+        assert np.all(np.einsum("...i,...i", teapot[k].normal(u, v)[..., :2], radial) > 0)
+    mesh = teapot.tessellate(4)
+    assert mesh.normals[mesh.positions[:, 2] == 3.15][:, 2].min() > 0.999  # the lid apex looks up
+    assert mesh.normals[np.all(mesh.positions == 0.0, axis=1)][:, 2].max() < -0.999  # the bottom centre down
+    # Neighbours agree: G1 (angle 0, not pi) across every shared edge; a second pass changes nothing.
+    assert max(entry.angle for entry in teapot.edge_continuity()) < 1e-12
+    assert teapot.oriented() is teapot
+    assert teapot_file.tessellate(16).signed_volume() < 0 < teapot.tessellate(16).signed_volume()
+    assert models.teapot() is models.teapot() and models.teapot().indices.tolist() == teapot.indices.tolist()
+    assert models.teapot(orient=None).indices.tolist() == teapot_file.indices.tolist()
+
+
+def test_orientation_makes_neighbours_agree_then_faces_out():
+    """A closed 1 x 2 x 3 box of six planar bicubic patches facing inward, two neighbouring faces transposed."""
+    corners = np.array([[x, y, z] for x in (0.0, 1.0) for y in (0.0, 2.0) for z in (0.0, 3.0)])
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    s = np.linspace(0.0, 1.0, 4)[:, None, None]
+    t = np.linspace(0.0, 1.0, 4)[None, :, None]
+    patches = []
+    for k, (a, b, c, d) in enumerate(faces):
+        p = corners[[a, b, c, d]]
+        net = (1 - s) * (1 - t) * p[0] + (1 - s) * t * p[1] + s * t * p[2] + s * (1 - t) * p[3]
+        patches.append(BezierPatch(net.transpose(1, 0, 2) if k in (1, 4) else net))
+    box = PatchSet(patches)
+    assert len(box.shared_edges()) == 12
+    # Faces 1 and 4 share one edge: their other 3 + 3 edges disagree with the untransposed faces.
+    assert sorted(e.edge.orientations_agree for e in box.edge_continuity()) == [False] * 6 + [True] * 6
+    oriented = box.oriented()
+    assert all(e.edge.orientations_agree for e in oriented.edge_continuity())
+    assert max(e.angle for e in oriented.edge_continuity()) == pytest.approx(np.pi / 2)  # the box's edges
+    assert oriented.tessellate(2).signed_volume() == pytest.approx(6.0)  # 1 x 2 x 3, outward
+    centre = np.array([0.5, 1.0, 1.5])
+    for patch in oriented:  # every normal points away from the centre
+        assert np.dot(patch.normal(0.5, 0.5), patch.evaluate(0.5, 0.5) - centre) > 0
+    assert PatchSet(list(oriented.flipped())).oriented().tessellate(2).signed_volume() == pytest.approx(6.0)
+    with pytest.raises(GeometryError, match="orient: expected 'outward' or None"):
+        PatchSet.load("unused.txt", orient="inward")
+    with pytest.raises(GeometryError, match="oriented: needs 3D patches"):
+        PatchSet([BezierPatch(np.zeros((2, 2, 2)))]).oriented()
 
 
 def test_shared_edges_between_u_and_v_sides_are_crack_free():
@@ -216,15 +268,22 @@ def test_teapot_shared_edge_vertices_are_bit_identical(teapot):
 
 def test_teapot_exports_round_trip(teapot, tmp_path):
     mesh = teapot.tessellate(16)
-    lo, hi = mesh.bounding_box()
     used = np.unique(mesh.triangles)
+    assert mesh.vertex_count - used.size == 8  # the pole corners only collapsed triangles used
+    lo, hi = mesh.positions[used].min(axis=0), mesh.positions[used].max(axis=0)
     for name, reader in (("teapot.obj", load_obj), ("teapot.ply", load_ply)):
         mesh.save(tmp_path / name)
         back = reader(tmp_path / name)
-        assert back.vertex_count == mesh.vertex_count
+        assert back.vertex_count == used.size  # the writers leave out unreferenced vertices
+        assert np.unique(back.triangles).size == back.vertex_count
+        np.testing.assert_array_equal(back.positions, mesh.positions[used])
+        np.testing.assert_array_equal(back.positions[back.triangles], mesh.positions[mesh.triangles])
+        np.testing.assert_array_equal(back.normals[back.triangles], mesh.normals[mesh.triangles])
+        np.testing.assert_array_equal(back.uvs[back.triangles], mesh.uvs[mesh.triangles])
         np.testing.assert_array_equal(back.bounding_box()[0], lo)
         np.testing.assert_array_equal(back.bounding_box()[1], hi)
         assert back.triangle_count == mesh.triangle_count
+        assert back.signed_volume() == pytest.approx(mesh.signed_volume(), rel=1e-12) and mesh.signed_volume() > 0
     mesh.save_stl(tmp_path / "teapot.stl")
     back = load_stl(tmp_path / "teapot.stl")
     single = mesh.positions[used].astype(np.float32)
@@ -232,6 +291,7 @@ def test_teapot_exports_round_trip(teapot, tmp_path):
     np.testing.assert_array_equal(back.bounding_box()[0], lo.astype(np.float32))
     np.testing.assert_array_equal(back.bounding_box()[1], hi.astype(np.float32))
     assert back.triangle_count == mesh.triangle_count
+    assert back.signed_volume() == pytest.approx(mesh.signed_volume(), rel=1e-5)
 
 
 def test_teapot_adaptive_tessellation_meets_its_tolerance(teapot):
@@ -262,7 +322,8 @@ def test_bound_formula_is_an_upper_bound_and_counts_meet_it():
             assert dense_chordal_error(patch, mesh.positions, mesh.uvs, mesh.triangles) <= tolerance
 
 
-def test_gpu_levels_agree_across_shared_edges(teapot):
+def test_gpu_levels_agree_across_shared_edges(teapot_file):
+    teapot = teapot_file
     inner, outer = teapot.tessellation_levels(1e-2)
     assert inner.shape == (32, 2) and outer.shape == (32, 4) and inner.min() >= 1
     for shared in teapot.shared_edges():
