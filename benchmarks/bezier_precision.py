@@ -6,7 +6,7 @@ Prints a markdown table. For each degree, random control points in [-1, 1]^2
 ``BezierCurve.evaluate`` with ``method="de_casteljau"`` and ``"bernstein"``,
 and, for reference, by the power basis (coefficients
 ``a_k = C(n, k) sum_i (-1)^(k-i) C(k, i) P_i`` computed in float64, then
-Horner), the "direct evaluation of polynomials" the seed warns about. The
+Horner), the "direct evaluation of polynomials": simple and fast, but not numerically stable. The
 reference is the exact Bernstein sum in ``fractions.Fraction`` of the same
 float inputs. Errors are ``max |P_float - P_exact|`` (Euclidean) in units of
 float64 epsilon (2.2e-16); every curve value has norm <= sqrt(2).

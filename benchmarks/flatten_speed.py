@@ -3,9 +3,10 @@
 Curves are ``benchmarks.flattening_table.CURVES`` at tolerances 1e-2, 1e-3
 and 1e-4. ``--tree DIR`` names an older source tree whose ``geometry``
 package is loaded beside this one (under another module name, so both are
-timed in one process), e.g. the tree before the adaptive-placement rewrite::
+timed in one process), e.g. an earlier commit's (docs/curves.md names the
+one its numbers compare against)::
 
-    mkdir /tmp/old && git archive 53c02bf~1 geometry | tar -x -C /tmp/old
+    mkdir /tmp/old && git archive <commit> geometry | tar -x -C /tmp/old
     .venv/bin/python -m curvepatch.benchmarks.flatten_speed --tree /tmp/old
 
 Rounds interleave the two trees (old then new on each case, the order

@@ -5,7 +5,7 @@ Run: ``MESA_SHADER_CACHE_DISABLE=true .venv/bin/python -m curvepatch.benchmarks.
 cache hides them after the first run). ``--compile-only`` stops after item
 1; ``--shader-root DIR`` loads the GLSL from another tree, e.g. an older
 commit's (``git archive REV shaders | tar -x -C /tmp/rev`` then
-``--shader-root /tmp/rev/shaders``), for before/after compile times.
+``--shader-root /tmp/rev/shaders``), to compare compile times between trees.
 Prints:
 
 1. the driver, and first-use (compile + JIT) time of each evaluator program

@@ -1,4 +1,4 @@
-"""Host-side overhead of GpuEvaluator: before/after numbers for docs/gpu.md.
+"""Host-side overhead of GpuEvaluator, on this tree or another (``--tree``): the numbers in docs/gpu.md.
 
 Times ``evaluate_patches`` on 1, 100 and 10,000 random bicubic patches at a
 64 x 64 grid (the ``gpu_eval`` workload's data: ``default_rng(6)``, nets in

@@ -356,7 +356,7 @@ def memory_bandwidth(nbytes: int, policy: TimingPolicy) -> float:
 # -- the registry -------------------------------------------------------------------
 @dataclass(frozen=True)
 class Workload:
-    """A registered workload: ``number`` as in issue 8, ``run(ctx) -> Section``."""
+    """A registered workload: ``number`` as in docs/benchmarks.md's list of workloads, ``run(ctx) -> Section``."""
 
     name: str
     number: int

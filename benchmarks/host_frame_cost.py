@@ -3,8 +3,8 @@
 A frame's time on a real GPU is at least the time the host spends preparing
 and submitting it, whatever the GPU: Python, numpy planning (split bounds,
 uniforms, matrices) and the GL calls themselves. This measures that host
-part on any machine, llvmpipe included, so the 60 fps goal of the viewer
-issue (16.7 ms a frame) can be checked on the host side without a GPU.
+part on any machine, llvmpipe included, so the viewer's 60 fps goal
+(16.7 ms a frame) can be checked on the host side without a GPU.
 
 Each frame is one :meth:`OffscreenRenderer.render` of an orbiting camera
 (the camera moves every frame, as in an orbit, so every per-frame bound is
@@ -19,8 +19,8 @@ without the driver's own CPU cost per draw call, microseconds on a real
 GPU); the fps ceiling column is 1000 / that. The last column is one frame
 whose CPU-planned meshes (compute and cpu pipelines) are all re-planned, as
 when the view comes closer than their margin. The "per-net split" rows force the tessellation pipeline's
-sub-domain decision through the per-net bound (what it did before
-:class:`renderer.pipelines.control_buffers.NetExtent`), for comparison.
+sub-domain decision through the per-net bound instead of
+:class:`renderer.pipelines.control_buffers.NetExtent`'s, for comparison.
 
     .venv/bin/python -m curvepatch.benchmarks.host_frame_cost [--frames 5] [--size 800x600]
 
@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-#: The 60 fps frame budget of the viewer issue, milliseconds.
+#: The viewer's 60 fps frame budget, milliseconds.
 BUDGET_MS = 1000.0 / 60.0
 
 

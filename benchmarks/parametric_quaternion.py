@@ -12,7 +12,7 @@ markdown tables:
    the fewest uniform-in-t vertices reaching the same measured error (``polyline_deviation`` with the
    vertices' parameters for uniform, whole-polyline distance for adaptive,
    8001 samples).
-3. ``Quaternion.rotate`` (the seed's axis-angle formula) against
+3. ``Quaternion.rotate`` (the explicit axis-angle formula) against
    ``rotate_sandwich`` (two quaternion products) and scipy's
    ``Rotation.apply``, median of 15 runs on 100,000 points.
 """

@@ -9,11 +9,10 @@ the library) or its other methods on the same inputs, checks that they give the 
 prints a markdown table (median of repetitions, interleaved, as in the bench):
 
 1. The Bernstein basis-times-points product on 1e6 parameters at once
-   (what ``BezierCurve.evaluate(method="bernstein")`` did before it was
-   blocked) against ``evaluate(method="bernstein")`` as it is now, in
-   cache-sized blocks like the de Casteljau path, and de Casteljau.
-2. ``CatmullRomSpline.evaluate`` with ``method="pyramid"`` (the default
-   before the Horner path), ``method="bezier"`` and the default
+   (an unblocked variant) against ``BezierCurve.evaluate(method="bernstein")``,
+   in cache-sized blocks like the de Casteljau path, and de Casteljau.
+2. ``CatmullRomSpline.evaluate`` with ``method="pyramid"`` (the
+   Barry-Goldman pyramid), ``method="bezier"`` and the default
    ``method="horner"`` (per-span Taylor coefficients, the B-spline fast path
    ``geometry.knots.evaluate_taylor``), and scipy's ``CubicHermiteSpline`` on
    the same knots and tangents.
