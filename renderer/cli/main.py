@@ -19,7 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "render": ("curvepatch.renderer.cli.render", "render a scene, a built-in example or a patch file to PNG"),
     "examples": ("curvepatch.renderer.cli.examples", "list the built-in example scenes"),
     "view": ("curvepatch.renderer.cli.view", "open a scene in the realtime viewer window (orbit, toggles, editing)"),
-    "curves": ("curvepatch.renderer.cli.curves", "write the seed's curve figures as PNGs drawn from the CPU reference"),
+    "curves": ("curvepatch.renderer.cli.curves", "write the lecture's curve figures as PNGs drawn from the CPU reference"),
     "check": ("curvepatch.renderer.cli.check", "compare GPU and CPU evaluation of every model kind (exit 1 on any failure)"),
 }
 

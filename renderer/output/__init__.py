@@ -1,3 +1,4 @@
-"""What leaves the renderer: offscreen images, PNG and animation files, and the lecture figures drawn with
-pillow from the CPU reference.
+"""What leaves the renderer: offscreen images (offscreen), image files (images), turntables and their
+animation files (animation), a terminal progress bar (progress), and the lecture's curve figures drawn
+with pillow from the CPU reference (figures).
 """

@@ -98,7 +98,7 @@ class Figure:
     panels: list[Panel]
 
 
-# -- the seed's figures -----------------------------------------------------------------------------
+# -- the figures: cycloid, Hermite, Bezier and de Casteljau, rational weights, sampling ------------
 def _flat(curve, world_per_pixel: float) -> np.ndarray:
     return curve.flatten(FLATTEN_PIXELS * world_per_pixel)
 
@@ -438,7 +438,7 @@ def _index_html(entries: list[dict]) -> str:
         "<style>body{font-family:system-ui,sans-serif;margin:2em;color:#1F2430}"
         "figure{margin:0 0 2.5em}img{max-width:100%;height:auto;border:1px solid #E2E8F0}"
         "figcaption{margin-top:.4em;color:#4A5568}</style></head><body>\n"
-        "<h1>curvepatch: the seed's curve figures (CPU reference)</h1>\n"
+        "<h1>curvepatch: the lecture's curve figures (CPU reference)</h1>\n"
         f"{items}\n</body></html>\n"
     )
 
