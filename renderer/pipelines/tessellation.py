@@ -1,10 +1,10 @@
 """The ``"tessellation"`` pipeline (the default): the GPU evaluates while it draws.
 
-Curves: one GL patch per exact Bezier segment through the GPU core's
+Curves: one GL patch per exact Bezier piece through the GPU core's
 ``tess/curve.tesc`` (isolines, levels from the tolerance in pixels) and
 ``tess/curve.tese``, then the shared stroke stages (``render/stroke.geom``
 expands each line to a screen-space capsule). Expression curves use
-``render/parametric.tese`` with their generated GLSL at a uniform level
+``tess/parametric.tese`` with their generated GLSL at a uniform level
 planned on the CPU.
 
 Patches: one GL patch per Bezier patch through ``tess/patch.tesc`` (per-edge
@@ -16,12 +16,12 @@ Levels are capped at the driver's safe level (32 on llvmpipe, whose output
 is wrong above about 40); when the densest primitive needs more, the draw is
 split into ``S`` sub-domains per direction (instances remapped in the
 evaluation stage), ``S = ceil(N_max / cap)`` from the screen-space bounds of
-:mod:`gpu_objects` (the ones the control stage computes).
+:mod:`renderer.pipelines.control_buffers` (the ones the control stage computes).
 
 Uniform mode (``settings.tessellation = "uniform"``) uses the control
-stages' fixed-level mode: every curve piece and patch edge gets exactly
+stages' uniform-level mode: every curve piece and patch edge gets exactly
 ``N = uniform_level`` segments, shared by ``S = ceil(N / cap)`` sub-domains
-(:meth:`Pipeline.uniform_split`, :func:`tessellation_levels.fixed_split`), at
+(:meth:`Pipeline.uniform_split`, :func:`renderer.gpu.levels.uniform_starts`), at
 the parameters ``k / N`` the compute and cpu pipelines use too, with no bound
 evaluated at all.
 """
@@ -31,16 +31,18 @@ from __future__ import annotations
 import moderngl
 
 from curvepatch.renderer.gpu.levels import subdivisions_for
-from curvepatch.renderer.pipelines.base import CurveDrawable, FrameState, Pipeline, SurfaceDrawable, set_uniforms
-from curvepatch.renderer.pipelines.control_buffers import LEVELS_FIXED, LEVELS_SCREEN, GpuPrimitives, parametric_segments, parametric_source
+from curvepatch.renderer.gpu.uniforms import set_uniforms
+from curvepatch.renderer.pipelines.drawables import CurveDrawable, Pipeline, SurfaceDrawable
+from curvepatch.renderer.pipelines.frame import FrameState
+from curvepatch.renderer.pipelines.control_buffers import LEVELS_UNIFORM, LEVELS_SCREEN, GpuPrimitives, parametric_segments, parametric_source
 
 
 class TessellationPipeline(Pipeline):
     name = "tessellation"
 
-    def fixed_levels(self, subdivisions: int, segments: int) -> dict:
+    def uniform_levels(self, subdivisions: int, segments: int) -> dict:
         """Control-stage uniforms for ``segments`` per piece / edge shared by ``subdivisions`` sub-domains."""
-        return {"u_level_mode": LEVELS_FIXED, "u_level": float(segments), "u_max_level": float(self.cap),
+        return {"u_level_mode": LEVELS_UNIFORM, "u_level": float(segments), "u_max_level": float(self.cap),
                 "u_subdivisions": subdivisions}
 
     def screen_levels(self, primitives: GpuPrimitives, frame: FrameState, obj, tolerance_px: float) -> dict:
@@ -52,16 +54,16 @@ class TessellationPipeline(Pipeline):
                 "u_tolerance_px": tolerance_px}
 
     def curve_program(self, sizes: dict[str, int]):
-        """The Bezier-segment program sized by ``sizes`` (:meth:`GpuPrimitives.curve_defines`)."""
+        """The Bezier-piece program sized by ``sizes`` (:meth:`GpuPrimitives.curve_defines`)."""
         return self.programs.get(f"tess-curves-{sizes['CURVEPATCH_MAX_POINTS']}", vertex="tess/patch.vert",
                                  tess_control="tess/curve.tesc", tess_evaluation="tess/curve.tese",
                                  geometry="render/stroke.geom", fragment="render/stroke.frag",
-                                 defines={"SEGMENT_CURVE_TABLE": 1, **sizes})
+                                 defines={"PIECE_CURVE_TABLE": 1, **sizes})
 
     def parametric_program(self, curve):
         return self.programs.get(f"tess-parametric-{curve!r}", vertex="tess/patch.vert",
                                  tess_control="tess/curve.tesc",
-                                 tess_evaluation=parametric_source(curve, "render/parametric.tese"),
+                                 tess_evaluation=parametric_source(curve, "tess/parametric.tese"),
                                  geometry="render/stroke.geom", fragment="render/stroke.frag")
 
     def surface_program(self, curvature: bool):
@@ -83,7 +85,7 @@ def _patches_draw(ctx, vao, vertices: int, instances: int) -> None:
 
 
 class TessCurves(CurveDrawable):
-    """Bezier segments as isoline patches (or one expression curve at a planned uniform level)."""
+    """Bezier pieces as isoline patches (or one expression curve at a planned uniform level)."""
 
     def __init__(self, pipeline: TessellationPipeline, obj):
         self.pipeline = pipeline
@@ -91,9 +93,9 @@ class TessCurves(CurveDrawable):
         self.primitives = GpuPrimitives(self.ctx)
         self.vao: moderngl.VertexArray | None = None
         self.program: moderngl.Program | None = None
-        self.updated(obj)
+        self.update(obj)
 
-    def updated(self, obj) -> "TessCurves":
+    def update(self, obj) -> None:
         self.obj = obj
         self.parametric = self.primitives.update_object_curves(obj)
         program = (self.pipeline.parametric_program(self.parametric) if self.parametric is not None
@@ -105,21 +107,20 @@ class TessCurves(CurveDrawable):
             self.program = program
             self.vao = self.ctx.vertex_array(program, [])
         self.world_points = obj.sample_points()
-        return self
 
     def draw(self, frame: FrameState, uniforms: dict) -> None:
         pipeline = self.pipeline
         if self.parametric is None and self.primitives.count == 0:
             return
         if frame.uniform_level is not None:
-            levels = pipeline.fixed_levels(*pipeline.uniform_split(frame.uniform_level))
+            levels = pipeline.uniform_levels(*pipeline.uniform_split(frame.uniform_level))
         elif self.parametric is not None:
             # No control points to bound in the control stage: a uniform count planned here.
             count = parametric_segments(self.parametric, frame.object_tolerance(self.obj, self.world_points))
-            levels = pipeline.fixed_levels(subdivisions_for(count, pipeline.cap), count)
+            levels = pipeline.uniform_levels(subdivisions_for(count, pipeline.cap), count)
         else:
             levels = pipeline.screen_levels(self.primitives, frame, self.obj, frame.tolerance_px_for(self.obj))
-        set_uniforms(self.program, {**uniforms, **levels, "u_segment_count": self.primitives.count})
+        set_uniforms(self.program, {**uniforms, **levels, "u_piece_count": self.primitives.count})
         if self.parametric is None:
             self.primitives.bind()
         _patches_draw(self.ctx, self.vao, 1 if self.parametric is not None else self.primitives.count,
@@ -141,19 +142,18 @@ class TessSurface(SurfaceDrawable):
         self.primitives = GpuPrimitives(self.ctx)
         self.program = pipeline.surface_program(obj.style.shading == "curvature")
         self.vao = self.ctx.vertex_array(self.program, [])
-        self.updated(obj)
+        self.update(obj)
 
-    def updated(self, obj) -> "TessSurface":
+    def update(self, obj) -> None:
         self.obj = obj
         self.primitives.update_patches(obj.patches())
         self.patch_count = self.primitives.count
         self.world_points = obj.sample_points()
-        return self
 
     def draw(self, frame: FrameState, uniforms: dict) -> None:
         pipeline = self.pipeline
         if frame.uniform_level is not None:
-            levels = pipeline.fixed_levels(*pipeline.uniform_split(frame.uniform_level))
+            levels = pipeline.uniform_levels(*pipeline.uniform_split(frame.uniform_level))
         else:
             levels = pipeline.screen_levels(self.primitives, frame, self.obj, frame.tolerance_px_for(self.obj))
         set_uniforms(self.program, {**uniforms, **levels})
