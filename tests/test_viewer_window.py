@@ -25,8 +25,9 @@ from curvepatch.renderer.output.offscreen import render
 from curvepatch.renderer.scene.scene import Scene
 from curvepatch.renderer.gpu.levels import safe_level
 from curvepatch.renderer.viewer import SyntheticInput, Viewer, available_pipelines
-from curvepatch.renderer.viewer.app import (MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY, RELOAD_INTERVAL,
-                                 TRANSITION_SECONDS, TURNTABLE_SPEED, ZOOM_STEP)
+from curvepatch.renderer.viewer.animator import TRANSITION_SECONDS, TURNTABLE_SPEED
+from curvepatch.renderer.viewer.watcher import RELOAD_INTERVAL
+from curvepatch.renderer.viewer.window import MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY, ZOOM_STEP
 
 from . import _planned_counts as planned
 from ._render_images import compare, read_png

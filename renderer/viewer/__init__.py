@@ -1,7 +1,12 @@
 """The realtime viewer: ``curvepatch view`` (see ``docs/viewer.md``).
 
-* :mod:`renderer.viewer.app` -- :class:`Viewer`, the GLFW window, its input
-  handlers, frame loop, screenshots and live reload;
+* :mod:`renderer.viewer.window` -- :class:`Viewer`, the GLFW window: it wires
+  the window's events to the parts below, draws frames, takes screenshots;
+* :mod:`renderer.viewer.controls` -- the key and mouse tables and the help
+  made from them (no GL);
+* :mod:`renderer.viewer.animator` -- the camera over time: preset and stored
+  views, transitions, the turntable (no GL);
+* :mod:`renderer.viewer.watcher` -- live reload of the scene file (no GL);
 * :mod:`renderer.viewer.editing` -- control-point picking, drags, insertion,
   removal and undo (no GL);
 * :mod:`renderer.viewer.display` -- the display toggles as style changes (no GL);
@@ -14,8 +19,9 @@ Importing this package loads glfw and moderngl.
 
 from __future__ import annotations
 
-from curvepatch.renderer.viewer.app import HELP, Viewer, available_pipelines
+from curvepatch.renderer.viewer.controls import HELP
 from curvepatch.renderer.viewer.editing import EditError, Editor, PointRef
 from curvepatch.renderer.viewer.synthetic import SyntheticInput
+from curvepatch.renderer.viewer.window import Viewer, available_pipelines
 
 __all__ = ["Viewer", "Editor", "EditError", "PointRef", "SyntheticInput", "HELP", "available_pipelines"]

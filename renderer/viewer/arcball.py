@@ -146,6 +146,14 @@ class Orbit:
         return Camera(eye=self.target + rotation[:, 2] * self.distance, orientation=rotation,
                       focus_distance=self.distance, lens=self.lens)
 
+    def fitted(self, points, aspect: float) -> "Orbit":
+        """This orbit's direction and lens framing ``points`` ``(N, 3)`` (:meth:`Camera.fit
+        <renderer.scene.camera.Camera.fit>`) for ``aspect = width / height``; itself when there are none."""
+        points = np.asarray(points, dtype=np.float64)
+        if points.size == 0:
+            return self
+        return Orbit.from_camera(self.camera().fit(points, aspect))
+
     def with_orientation(self, orientation: Quaternion) -> "Orbit":
         """This orbit with ``orientation`` renormalized (the one place orientations enter)."""
         return replace(self, orientation=orientation.normalized())

@@ -10,14 +10,19 @@ the pixels on screen, and a screenshot of them, are the pixels
 and tolerance (while the view moves, with fewer samples and a coarser
 tolerance: see :data:`MOTION_SAMPLES`).
 
-Input arrives through handler methods (:meth:`Viewer.on_mouse_button`,
-:meth:`~Viewer.on_cursor_pos`, :meth:`~Viewer.on_scroll`,
-:meth:`~Viewer.on_key`, :meth:`~Viewer.on_resize`,
+The window wires GLFW to plain parts that need no window:
+:mod:`~renderer.viewer.controls` (which key or button does what, and the
+help), :mod:`~renderer.viewer.animator` (the camera over time: transitions,
+the turntable, preset and stored views), :mod:`~renderer.viewer.watcher`
+(live reload of the scene file) and :mod:`~renderer.viewer.editing`
+(control-point edits). Input arrives through handler methods
+(:meth:`Viewer.on_mouse_button`, :meth:`~Viewer.on_cursor_pos`,
+:meth:`~Viewer.on_scroll`, :meth:`~Viewer.on_key`, :meth:`~Viewer.on_resize`,
 :meth:`~Viewer.on_window_size`) that GLFW calls, and that tests call
 directly with synthetic events (:mod:`renderer.viewer.synthetic`).
 Handlers only change state and mark the view dirty; :meth:`Viewer.step`
-advances animations, applies a pending control-point drag once per frame,
-polls the scene file for live reload and draws only when something changed.
+advances the camera, applies a pending control-point drag once per frame,
+polls the scene file and draws only when something changed.
 """
 
 from __future__ import annotations
@@ -27,32 +32,25 @@ import os
 import sys
 import time
 from collections import deque
-from dataclasses import replace
 from pathlib import Path
 
 import glfw
 import numpy as np
 
-from curvepatch.geometry import Quaternion
-
-from curvepatch.renderer.viewer.arcball import Orbit, drag_rotation, interpolate, smoothstep, sphere_point
-from curvepatch.renderer.scene.camera import look_at_orientation, view_direction
 from curvepatch.renderer.gpu.context import create_context, make_current
 from curvepatch.renderer.output.images import save_png, unpremultiply
 from curvepatch.renderer.output.offscreen import RenderTarget
 from curvepatch.renderer.pipelines import PIPELINE_CLASSES, SceneRenderer
 from curvepatch.renderer.scene.scene import PIPELINES, Scene, SceneError
 from curvepatch.renderer.viewer import display
+from curvepatch.renderer.viewer.animator import PRESET_VIEWS, CameraAnimator, preset_orbit
+from curvepatch.renderer.viewer.arcball import Orbit
+from curvepatch.renderer.viewer.controls import HELP, CameraDrag, Command, KeyMap, MouseMap
 from curvepatch.renderer.viewer.editing import EditError, Editor
+from curvepatch.renderer.viewer.watcher import FileWatcher
 
-#: Seconds between checks of the scene file's modification time.
-RELOAD_INTERVAL = 0.5
 #: Zoom factor per scroll step (< 1: scrolling up moves closer).
 ZOOM_STEP = 0.85
-#: Turntable speed, radians per second.
-TURNTABLE_SPEED = math.radians(30.0)
-#: Duration of the transition to a stored view, seconds.
-TRANSITION_SECONDS = 0.45
 #: Control points within this many window units of the cursor can be grabbed.
 PICK_RADIUS = 10.0
 #: Seconds between window-title refreshes.
@@ -65,33 +63,6 @@ MOTION_SAMPLES = 1
 MOTION_TOLERANCE_FACTOR = 4.0
 #: ... and this long after the motion stops, the frame is drawn again at full quality.
 REFINE_DELAY = 0.15
-
-#: Default views of the number keys: name, (azimuth, elevation) in degrees about the scene's up axis.
-PRESET_VIEWS = {
-    2: ("front", (0.0, 0.0)),
-    3: ("right", (90.0, 0.0)),
-    4: ("top", (0.0, 90.0)),
-    5: ("back", (180.0, 0.0)),
-    6: ("left", (-90.0, 0.0)),
-    7: ("bottom", (0.0, -90.0)),
-}
-
-HELP = """\
-curvepatch view: mouse and keys
-  left drag        orbit (3D scenes) / pan (2D scenes); on a shown control point: move it
-  right/middle drag  pan          scroll   zoom toward the cursor
-  shift+click      add a control point to the nearest shown curve
-  Delete/Backspace remove the selected control point
-  Ctrl+Z           undo the last edit        Ctrl+S  save the scene JSON
-  W  wireframe     C  control points/polygon/net    N  curvature combs / normal shading
-  Z  surface shading: phong -> zebra -> curvature
-  A  adaptive (tolerance in pixels) / uniform (fixed level) tessellation
-  +/-  finer/coarser: halve/double the tolerance, or double/halve the uniform level
-  P  next pipeline (tessellation, compute, cpu)     S  screenshot PNG
-  F  fit the scene   R  reset the view   1  home view   2-7  front/right/top/back/left/bottom
-  Ctrl+1..9  store the current view in that number key; 1..9 go to it
-  Space  play/pause the turntable   H  this help   Esc/Q  quit
-"""
 
 
 def available_pipelines() -> list[str]:
@@ -123,8 +94,7 @@ class Viewer:
         self.motion_quality = motion_quality
         self.clock = clock
         self.name = name or (Path(source).stem if source else (scene.title or "scene"))
-        self.source = Path(source) if source is not None else None
-        self.save_path = Path(save_path) if save_path is not None else self.source
+        self.save_path = Path(save_path) if save_path is not None else (Path(source) if source else None)
         self.screenshot_path = Path(screenshot_path) if screenshot_path is not None else None
         self.pipeline = pipeline or scene.settings.pipeline
         if self.pipeline not in PIPELINE_CLASSES:
@@ -147,16 +117,16 @@ class Viewer:
         self._last_frame_motion = False
         self._moved = False
         self._refine_at: float | None = None
+        self.keys = KeyMap()
+        self.mouse = MouseMap()
         self.editor = Editor(scene)
         self.home = self._home_orbit()
-        self.orbit = self.home
-        self.views: dict[int, Orbit] = {}
-        self.turntable = False
-        self._transition: tuple[Orbit, Orbit, float] | None = None
-        self._mode: str | None = None  # "orbit", "pan" or "point" while a button is held
-        self._button: int | None = None
-        self._press_pixel = (0.0, 0.0)
-        self._press_orbit = self.orbit
+        self.animator = CameraAnimator(self.home)
+        self.watcher = FileWatcher(source, Scene.load, self._reload_failed, errors=(SceneError, ValueError, OSError),
+                                   now=self.clock())
+        self._button: int | None = None  # the button held, from its press to its release
+        self._camera_drag: CameraDrag | None = None  # while the held button orbits or pans
+        self._point_drag = False  # while the held button drags a control point
         self._drag_pending = False
         self.cursor = (0.0, 0.0)  # window units
         self.dirty = True
@@ -164,10 +134,7 @@ class Viewer:
         self.frame_seconds = 0.0
         self._drawn = False
         self._frame_seconds: deque = deque(maxlen=FPS_WINDOW)
-        self._last_step: float | None = None
-        self._last_reload_check = self.clock()
         self._last_title = -math.inf
-        self._source_signature = self._signature()
         self._screenshots = 0
         self._last_edit_error: str | None = None
 
@@ -224,6 +191,34 @@ class Viewer:
         """The camera of the next frame."""
         return self.orbit.camera()
 
+    @property
+    def orbit(self) -> Orbit:
+        """The camera as an orbit (the animator's)."""
+        return self.animator.orbit
+
+    @orbit.setter
+    def orbit(self, orbit: Orbit) -> None:
+        self.animator.orbit = orbit
+
+    @property
+    def turntable(self) -> bool:
+        """Whether the turntable plays."""
+        return self.animator.turntable
+
+    @turntable.setter
+    def turntable(self, playing: bool) -> None:
+        self.animator.turntable = bool(playing)
+
+    @property
+    def views(self) -> dict[int, Orbit]:
+        """The views stored by number key."""
+        return self.animator.views
+
+    @property
+    def source(self) -> Path | None:
+        """The scene file watched for live reload (None: none)."""
+        return self.watcher.path
+
     # -- scene -----------------------------------------------------------------------------------------
     def _is_2d(self) -> bool:
         return self.scene.is_2d
@@ -243,30 +238,18 @@ class Viewer:
         return Orbit.from_camera(self.scene.resolve_camera(max(w, 1), max(h, 1)))
 
     def _fitted(self, orbit: Orbit) -> Orbit:
-        points = self.scene.sample_points()
-        if points.size == 0:
-            return orbit
-        return Orbit.from_camera(orbit.camera().fit(points, self._aspect()))
+        return orbit.fitted(self.scene.sample_points(), self._aspect())
 
     def preset_view(self, number: int) -> Orbit | None:
-        """The default view of number key ``number`` (1: home, 2-7: see :data:`PRESET_VIEWS`), fitted."""
+        """The default view of number key ``number`` (1: home, 2-7: see
+        :data:`~renderer.viewer.animator.PRESET_VIEWS`), fitted; None for the others."""
         if number == 1:
             return self._home_orbit()
         if number not in PRESET_VIEWS:
             return None
         _, (azimuth, elevation) = PRESET_VIEWS[number]
-        up = np.asarray(self.scene.camera.data.get("up", (0.0, 1.0, 0.0)), dtype=np.float64)
-        up = up / np.linalg.norm(up)
-        target = self.orbit.target
-        if abs(elevation) >= 90.0:
-            # Straight down/up the up axis: the front direction becomes screen-up (top) or screen-down.
-            front = view_direction(up, azimuth, 0.0)
-            back = up * math.copysign(1.0, elevation)
-            screen_up = -front * math.copysign(1.0, elevation)
-        else:
-            back, screen_up = view_direction(up, azimuth, elevation), up
-        rotation = look_at_orientation(target + back, target, screen_up)
-        return self._fitted(replace(self.orbit, target=target, orientation=Quaternion.from_matrix(rotation)))
+        up = self.scene.camera.data.get("up", (0.0, 1.0, 0.0))
+        return self._fitted(preset_orbit(self.orbit, up, azimuth, elevation))
 
     def load_scene(self, scene: Scene) -> None:
         """Show ``scene`` instead (live reload), keeping the camera, the pipeline and the stored views."""
@@ -276,17 +259,9 @@ class Viewer:
         self._drawn = False
         self.scene = scene
         self.editor = Editor(scene)
-        self._mode = None
+        self._point_drag = self._drag_pending = False
+        self._camera_drag = None
         self.dirty = True
-
-    def _signature(self):
-        if self.source is None:
-            return None
-        try:
-            stat = self.source.stat()
-        except OSError:
-            return None
-        return (stat.st_mtime_ns, stat.st_size)
 
     def check_reload(self) -> bool:
         """Reload the scene file if it changed on disk; True when a new scene is shown.
@@ -295,14 +270,13 @@ class Viewer:
         file mid-save) prints the error and leaves the last good scene on
         screen; the same file state is not retried until it changes again.
         """
-        signature = self._signature()
-        if self.source is None or signature == self._source_signature:
-            return False
-        self._source_signature = signature
-        try:
-            scene = Scene.load(self.source)
-        except (SceneError, ValueError, OSError) as exc:
-            self.say(f"reload failed, keeping the last good scene: {exc}")
+        return self._show_reloaded(self.watcher.check())
+
+    def _reload_failed(self, error: Exception) -> None:
+        self.say(f"reload failed, keeping the last good scene: {error}")
+
+    def _show_reloaded(self, scene: Scene | None) -> bool:
+        if scene is None:
             return False
         if self.editor.unsaved:
             self.say("the scene file changed on disk: unsaved edits are replaced by the file")
@@ -327,22 +301,22 @@ class Viewer:
 
     # -- views -------------------------------------------------------------------------------------------
     def go_to(self, orbit: Orbit) -> None:
-        """Move the camera to ``orbit`` with a slerp transition of :data:`TRANSITION_SECONDS`."""
-        self._transition = (self.orbit, orbit, self.clock())
+        """Move the camera to ``orbit`` with a slerp transition of
+        :data:`~renderer.viewer.animator.TRANSITION_SECONDS`."""
+        self.animator.go_to(orbit, self.clock())
         self.dirty = True
 
     def fit(self) -> None:
         self.go_to(self._fitted(self.orbit))
 
     def reset(self) -> None:
-        self._transition = None
         self.home = self._home_orbit()
-        self.orbit = self.home
+        self.animator.jump(self.home)
         self.dirty = True
 
     @property
     def animating(self) -> bool:
-        return self.turntable or self._transition is not None or self._drag_pending
+        return self.animator.moving or self._drag_pending
 
     # -- input handlers --------------------------------------------------------------------------------
     def on_window_size(self, width: int, height: int) -> None:
@@ -357,116 +331,69 @@ class Viewer:
 
     def on_cursor_pos(self, x: float, y: float) -> None:
         self.cursor = (float(x), float(y))
-        if self._mode is None:
-            return
-        px, py = self.cursor_pixel
-        x0, y0 = self._press_pixel
-        width, height = self.framebuffer_size
-        if self._mode == "orbit":
-            rotation = drag_rotation(sphere_point(x0, y0, width, height), sphere_point(px, py, width, height))
-            self.orbit = self._press_orbit.rotated(rotation)
-        elif self._mode == "pan":
-            self.orbit = self._press_orbit.panned(px - x0, py - y0, height)
-        elif self._mode == "point":
+        if self._camera_drag is not None:
+            self.orbit = self._camera_drag.at(*self.cursor_pixel, *self.framebuffer_size)
+        elif self._point_drag:
             self._drag_pending = True
+        else:
+            return
         self._moved = self.dirty = True
 
     def on_mouse_button(self, button: int, action: int, mods: int) -> None:
-        if action == glfw.PRESS and self._mode is None:
+        if action == glfw.PRESS and self._camera_drag is None and not self._point_drag:
             self._button = button
-            self._press_pixel = self.cursor_pixel
-            self._press_orbit = self.orbit
-            self._transition = None
-            if button == glfw.MOUSE_BUTTON_LEFT:
-                if mods & glfw.MOD_SHIFT:
-                    self._add_point()
-                    return
-                ref = self.editor.pick(self.camera(), self.framebuffer_size, *self.cursor_pixel,
-                                       PICK_RADIUS * max(self.pixel_ratio))
-                if ref is not None:
-                    self.editor.begin_drag(ref, self.camera(), self.framebuffer_size, *self.cursor_pixel)
-                    self._mode = "point"
-                    self._last_edit_error = None
-                    obj = self.scene.objects[ref.object_index]
-                    self.say(f"selected point {ref.index} of {obj.path} ({obj.kind})")
-                else:
-                    self._mode = "pan" if self._is_2d() else "orbit"
-            elif button in (glfw.MOUSE_BUTTON_RIGHT, glfw.MOUSE_BUTTON_MIDDLE):
-                self._mode = "pan"
+            self.animator.stop()
+            gesture = self.mouse.command(button, mods)
+            if gesture == "add_point":
+                self._add_point()
+            elif gesture == "grab":
+                self._grab()
+            elif gesture == "pan":
+                self._camera_drag = CameraDrag("pan", self.cursor_pixel, self.orbit)
         elif action == glfw.RELEASE and button == self._button:
-            if self._mode == "point":
+            if self._point_drag:
                 self._apply_drag()
                 self.editor.end_drag()
-            self._mode = self._button = None
+            self._button = self._camera_drag = None
+            self._point_drag = False
+
+    def _grab(self) -> None:
+        """Left press: drag the shown control point under the cursor, else orbit (3D) or pan (2D)."""
+        camera, size, pixel = self.camera(), self.framebuffer_size, self.cursor_pixel
+        ref = self.editor.pick(camera, size, *pixel, PICK_RADIUS * max(self.pixel_ratio))
+        if ref is None:
+            self._camera_drag = CameraDrag("pan" if self._is_2d() else "orbit", pixel, self.orbit)
+            return
+        self.editor.begin_drag(ref, camera, size, *pixel)
+        self._point_drag = True
+        self._last_edit_error = None
+        obj = self.scene.objects[ref.object_index]
+        self.say(f"selected point {ref.index} of {obj.path} ({obj.kind})")
 
     def on_scroll(self, dx: float, dy: float) -> None:
         """Scroll ``dy`` steps (positive: away from the user) zooms toward the cursor by :data:`ZOOM_STEP` each."""
         if dy == 0:
             return
-        self._transition = None
+        self.animator.stop()
         width, height = self.framebuffer_size
         self.orbit = self.orbit.zoomed(ZOOM_STEP ** dy, *self.cursor_pixel, width, height)
         self._moved = self.dirty = True
 
     def on_key(self, key: int, scancode: int, action: int, mods: int) -> None:
-        if action not in (glfw.PRESS, glfw.REPEAT):
-            return
-        control = bool(mods & (glfw.MOD_CONTROL | glfw.MOD_SUPER))
-        if action == glfw.REPEAT and key not in (glfw.KEY_EQUAL, glfw.KEY_KP_ADD, glfw.KEY_MINUS,
-                                                 glfw.KEY_KP_SUBTRACT):
-            return
-        if key in (glfw.KEY_ESCAPE, glfw.KEY_Q):
-            glfw.set_window_should_close(self.window, True)
-        elif control and key == glfw.KEY_S:
-            self.save()
-        elif control and key == glfw.KEY_Z:
-            self._edit(self._undo)
-        elif glfw.KEY_1 <= key <= glfw.KEY_9:
-            self._number_key(key - glfw.KEY_0, control)
-        elif key == glfw.KEY_W:
-            self._restyle(display.toggle_wireframe)
-        elif key == glfw.KEY_C:
-            self._restyle(display.toggle_control)
-        elif key == glfw.KEY_N:
-            self._restyle(display.toggle_normals)
-        elif key == glfw.KEY_Z:
-            self._restyle(display.cycle_shading)
-        elif key == glfw.KEY_A:
-            self._restyle(display.toggle_tessellation)
-        elif key in (glfw.KEY_EQUAL, glfw.KEY_KP_ADD):
-            self._restyle(lambda scene: display.refine(scene, finer=True))
-        elif key in (glfw.KEY_MINUS, glfw.KEY_KP_SUBTRACT):
-            self._restyle(lambda scene: display.refine(scene, finer=False))
-        elif key == glfw.KEY_P:
-            self.say(f"pipeline: {self.next_pipeline()}")
-        elif key == glfw.KEY_S:
-            try:
-                self.say(f"screenshot -> {self.save_screenshot()}")
-            except (OSError, ValueError) as exc:
-                self.say(f"screenshot failed: {exc}")
-        elif key == glfw.KEY_SPACE:
-            self.turntable = not self.turntable
-            self._transition = None
-            self.say(f"turntable {'playing' if self.turntable else 'paused'}")
-        elif key == glfw.KEY_H:
-            self.say(HELP.rstrip())
-        elif key == glfw.KEY_F:
-            self.fit()
-        elif key == glfw.KEY_R:
-            self.reset()
-        elif key in (glfw.KEY_DELETE, glfw.KEY_BACKSPACE):
-            self._edit(self._remove)
+        command = self.keys.command(key, action, mods)
+        if command is not None:
+            self.run_command(command)
 
-    # -- key actions ------------------------------------------------------------------------------------
+    # -- commands -----------------------------------------------------------------------------------------
+    def run_command(self, command: Command) -> None:
+        """Do what a key asks (the command names of :data:`~renderer.viewer.controls.KEYS`)."""
+        self.COMMANDS[command.name](self, command.argument)
+
     def _restyle(self, toggle) -> None:
         self.say(toggle(self.scene))
         self.dirty = True
 
-    def _number_key(self, number: int, store: bool) -> None:
-        if store:
-            self.views[number] = self.orbit
-            self.say(f"view {number} stored")
-            return
+    def _go_to_view(self, number: int) -> None:
         orbit = self.views.get(number) or self.preset_view(number)
         if orbit is None:
             self.say(f"view {number} is empty; Ctrl+{number} stores the current view there")
@@ -474,6 +401,36 @@ class Viewer:
         name = "stored" if number in self.views else ("home" if number == 1 else PRESET_VIEWS[number][0])
         self.say(f"view {number}: {name}")
         self.go_to(orbit)
+
+    def _store_view(self, number: int) -> None:
+        self.animator.store(number)
+        self.say(f"view {number} stored")
+
+    def _screenshot_key(self) -> None:
+        try:
+            self.say(f"screenshot -> {self.save_screenshot()}")
+        except (OSError, ValueError) as exc:
+            self.say(f"screenshot failed: {exc}")
+
+    def _toggle_turntable(self) -> None:
+        self.say(f"turntable {'playing' if self.animator.toggle_turntable() else 'paused'}")
+
+    #: Command name -> handler(viewer, argument).
+    COMMANDS = {
+        "restyle": _restyle,
+        "view": _go_to_view,
+        "store_view": _store_view,
+        "screenshot": lambda viewer, _: viewer._screenshot_key(),
+        "turntable": lambda viewer, _: viewer._toggle_turntable(),
+        "next_pipeline": lambda viewer, _: viewer.say(f"pipeline: {viewer.next_pipeline()}"),
+        "remove": lambda viewer, _: viewer._edit(viewer._remove),
+        "undo": lambda viewer, _: viewer._edit(viewer._undo),
+        "save": lambda viewer, _: viewer.save(),
+        "fit": lambda viewer, _: viewer.fit(),
+        "reset": lambda viewer, _: viewer.reset(),
+        "help": lambda viewer, _: viewer.say(HELP.rstrip()),
+        "quit": lambda viewer, _: glfw.set_window_should_close(viewer.window, True),
+    }
 
     def _edit(self, action) -> None:
         try:
@@ -521,8 +478,8 @@ class Viewer:
         except (OSError, ValueError) as exc:
             self.say(f"save failed: {exc}")
             return None
-        self.source = self.save_path = path
-        self._source_signature = self._signature()
+        self.save_path = path
+        self.watcher.watch(path)
         self.say(f"saved {path}")
         return path
 
@@ -535,23 +492,10 @@ class Viewer:
         if self._closed:
             return False
         now = self.clock()
-        dt = 0.0 if self._last_step is None else max(now - self._last_step, 0.0)
-        self._last_step = now
-        if now - self._last_reload_check >= RELOAD_INTERVAL:
-            self._last_reload_check = now
-            self.check_reload()
-        if self.turntable and dt > 0.0:
-            self.orbit = self.orbit.turned(self._up(), TURNTABLE_SPEED * dt)
+        self._show_reloaded(self.watcher.poll(now))
+        if self.animator.advance(now, self._up()):
             self.dirty = True
-        if self._transition is not None:
-            start, end, began = self._transition
-            s = (now - began) / TRANSITION_SECONDS
-            self.orbit = interpolate(start, end, smoothstep(s))
-            if s >= 1.0:
-                self.orbit = end
-                self._transition = None
-            self.dirty = True
-        moving = self._moved or self._drag_pending or self.turntable or self._transition is not None
+        moving = self._moved or self._drag_pending or self.animator.moving
         self._moved = False
         self._apply_drag()
         if not moving and self._refine_at is not None and now >= self._refine_at:
@@ -621,7 +565,7 @@ class Viewer:
 
     @property
     def stats(self):
-        """What the last frame drew (:class:`~renderer.pipelines.base.DrawStats`), ``None`` before the first.
+        """What the last frame drew (:class:`~renderer.pipelines.counters.DrawStats`), ``None`` before the first.
         Frames do not wait for their GPU counts; asking for them here does (the title asks every
         :data:`TITLE_INTERVAL` seconds)."""
         return self.renderer.counted_stats() if self._drawn else None
@@ -631,7 +575,7 @@ class Viewer:
         settings = self.scene.settings
         moving = ""
         if self.motion_quality:
-            coarser = "" if settings.fixed_level is not None else f"{self._motion_tolerance():g} px, "
+            coarser = "" if settings.uniform_level_in_use is not None else f"{self._motion_tolerance():g} px, "
             moving = f" ({coarser}{MOTION_SAMPLES} sample while moving)"
         return (f"curvepatch view — {self.name} — {self.fps:.1f} fps ({self.frame_seconds * 1e3:.1f} ms/frame) — "
                 f"{counts} — {self.pipeline} — {settings.describe_tessellation()}{moving}")
@@ -688,7 +632,7 @@ class Viewer:
             if self.animating or self.dirty:
                 glfw.poll_events()
             else:
-                wait = RELOAD_INTERVAL
+                wait = self.watcher.interval
                 if self._refine_at is not None:
                     wait = min(wait, max(self._refine_at - self.clock(), 0.0))
                 glfw.wait_events_timeout(max(wait, 1e-3))
