@@ -90,7 +90,7 @@ def tessellation_rows() -> list[str]:
 
 def bound_rows() -> list[str]:
     rows = ["| patch | bound M_uu / sampled | M_uv | M_vv |", "| --- | ---: | ---: | ---: |"]
-    cases = {"sphere patch (rational, 3 levels)": nurbs_sphere().to_bezier()[0][0]}
+    cases = {"sphere patch (rational, 3 levels)": nurbs_sphere().to_bezier()[0]}
     if TEAPOT.is_file():
         cases = {"teapot body patch 8 (1 level)": PatchSet.load(TEAPOT)[8], **cases}
     u, v = np.meshgrid(np.linspace(0, 1, 201), np.linspace(0, 1, 201), indexing="ij")

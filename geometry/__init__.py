@@ -7,7 +7,8 @@ arrays: parameters of shape ``S`` give points of shape ``S + (d,)``.
 from .validation import DomainError, GeometryError
 from .bernstein import bernstein, bernstein_derivative, de_casteljau, de_casteljau_pyramid
 from .bezier import BezierCurve
-from .curve import Curve
+from .curve import BezierNets, Curve, CurveFamily, NativeCurve
+from .surface import Surface, Surfaces
 
 # -- curves: Bezier family, conics, Hermite, flattening --
 from .bernstein import bernstein_min_abs, bernstein_product, bernstein_roots, de_casteljau_split

@@ -8,7 +8,8 @@ rational surface, see :mod:`geometry._rational`). Its evaluators produce a
 ``(A + 1, B + 1) + K + (d,)`` for ``K`` points). :class:`TensorSurface`
 turns the kinds' homogeneous tables into evaluation, partial derivatives,
 tensor grids and unit normals, including the limit normal where the
-tangent plane degenerates (collapsed edges and poles).
+tangent plane degenerates (collapsed edges and poles): everything of the
+:class:`~geometry.surface.Surface` contract but the Bezier conversion.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from typing import Callable
 import numpy as np
 
 from ._rational import Rational, surface_derivatives
+from .surface import Surface
 from .validation import GeometryError, as_float_array, as_int, as_parameter, require_finite
 
 #: ``|Su x Sv| <= DEGENERATE * (|Su|^2 + |Sv|^2)`` marks a point without a numerically usable tangent plane.
@@ -158,7 +160,7 @@ def unit_normals(
     return normals
 
 
-class TensorSurface(Rational, abc.ABC):
+class TensorSurface(Rational, Surface):
     """Evaluation, derivatives, grids and normals of a tensor-product surface (Bezier or B-spline).
 
     A kind provides :attr:`domain`, :attr:`degree` ``(p, q)``,
@@ -222,9 +224,6 @@ class TensorSurface(Rational, abc.ABC):
         """Points ``S(u, v)``: ``u``, ``v`` in the domain, broadcast to one shape ``S`` -> ``S + (d,)``."""
         u, v = surface_parameters(u, v, *self.domain)
         return self._table(u, v, 0, 0)[0, 0]
-
-    def __call__(self, u, v):
-        return self.evaluate(u, v)
 
     def derivative(self, u, v, du: int = 1, dv: int = 0):
         """Exact partial derivative ``d^(du+dv) S / du^du dv^dv`` at ``(u, v)``: ``S + (d,)``.

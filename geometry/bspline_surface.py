@@ -153,8 +153,14 @@ class BSplineSurface(TensorSurface):
         knots, coefficients = insert_knot(self._knots_v, self._q, self._coefficients.transpose(1, 0, 2), v, times)
         return self._rebuild(coefficients.transpose(1, 0, 2), self._knots_u, knots)
 
-    def to_bezier(self) -> list[list[BezierPatch]]:
-        """Exact Bezier form: ``patches[i][j]`` is the surface on ``[bu_i, bu_(i+1)] x [bv_j, bv_(j+1)]``
+    def to_bezier(self) -> tuple[BezierPatch, ...]:
+        """Exact Bezier form, flat and row-major: patch ``i * s_v + j`` is the surface on
+        ``[bu_i, bu_(i+1)] x [bv_j, bv_(j+1)]`` (:meth:`breakpoints`, ``s_v = bv.size - 1``),
+        reparameterized to [0, 1]^2 (see :meth:`to_bezier_grid`)."""
+        return tuple(patch for row in self.to_bezier_grid() for patch in row)
+
+    def to_bezier_grid(self) -> list[list[BezierPatch]]:
+        """Exact Bezier form as rows: ``patches[i][j]`` is the surface on ``[bu_i, bu_(i+1)] x [bv_j, bv_(j+1)]``
         (:meth:`breakpoints`), reparameterized to [0, 1]^2.
 
         Extraction in ``u`` (every column of the net is a spline in ``u``),
@@ -196,7 +202,7 @@ class BSplineSurface(TensorSurface):
 
     def to_patchset(self) -> PatchSet:
         """The Bezier patches of :meth:`to_bezier` as a :class:`PatchSet` (row-major: ``i * s_v + j``)."""
-        return PatchSet([patch for row in self.to_bezier() for patch in row])
+        return PatchSet(self.to_bezier())
 
     def tessellate(self, nu: int | None = None, nv: int | None = None, *, tolerance: float | None = None) -> Mesh:
         """Crack-free triangle mesh; ``uvs`` are this surface's own parameters.

@@ -1,4 +1,4 @@
-"""The contract every curve kind shares, and the algorithms built on it.
+"""The contracts every curve kind shares, and the algorithms built on them.
 
 A curve is a map ``C: [a, b] -> R^d``. Each kind implements only
 
@@ -12,12 +12,24 @@ and inherits curvature, arc length, arc-length reparameterization, uniform
 sampling and adaptive flattening from :class:`Curve`. Kinds with natural
 breakpoints (splines) override :meth:`Curve.breakpoints` so that quadrature
 never straddles a join where the curve is only C^k.
+
+Two further contracts cover what has no place in one Bezier list:
+
+* :class:`NativeCurve` -- a curve with no exact (rational) polynomial form
+  (:attr:`Curve.has_bezier_form` is False). It owns its segment bound
+  (:meth:`NativeCurve.segment_bound`) and its GLSL (:meth:`NativeCurve.glsl`),
+  so a renderer evaluates it natively without knowing its kind.
+* :class:`CurveFamily` -- many curves in one object (hair strands), whose
+  exact Bezier form is one array of equal-degree pieces plus the curve each
+  piece belongs to (:class:`BezierNets`), built in one vectorized pass.
 """
 
 from __future__ import annotations
 
 import abc
-from typing import TYPE_CHECKING
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -37,6 +49,10 @@ MIN_LENGTH_TOLERANCE = 1e-15
 
 class Curve(abc.ABC):
     """Abstract parametric curve ``C(t)``, ``t`` in :attr:`domain`, values in ``R^d``."""
+
+    #: True when :meth:`to_bezier` gives the curve exactly; a kind without an exact (rational)
+    #: polynomial form derives from :class:`NativeCurve` instead, which sets it False.
+    has_bezier_form: ClassVar[bool] = True
 
     # -- what each kind provides ---------------------------------------------------
     @property
@@ -236,3 +252,137 @@ class Curve(abc.ABC):
                 f"to_bezier: {type(self).__name__}.to_bezier() returned no pieces; every curve kind must give at least one"
             )
         return np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]], axis=0)
+
+
+#: Parameters at which :meth:`NativeCurve.segment_bound` samples ``|C''|``.
+_BOUND_SAMPLES = 512
+#: Allowance of :meth:`NativeCurve.segment_bound` for what falls between its samples.
+_BOUND_MARGIN = 1.25
+
+
+class NativeCurve(Curve):
+    """A curve with no exact (rational) polynomial form, evaluated natively everywhere.
+
+    Such a kind implements the :class:`Curve` contract less :meth:`to_bezier`
+    (which refuses here), overrides :meth:`Curve.flatten` (which otherwise
+    flattens the Bezier pieces), and provides :meth:`glsl`: GLSL 4.30 source
+    defining ``<name>_domain``, ``<name>_position(float t)``,
+    ``<name>_derivative(float t)`` and ``<name>_second_derivative(float t)``
+    (``vec3`` results, ``z = 0`` for 2D curves). A renderer draws it at the
+    uniform count of :meth:`segment_bound`.
+    """
+
+    has_bezier_form: ClassVar[bool] = False
+
+    def to_bezier(self) -> list["BezierCurve"]:
+        """Refused: the curve has no exact Bezier form (see :meth:`flatten`, :meth:`glsl`)."""
+        raise GeometryError(
+            f"to_bezier: {self!r} is not polynomial, so it has no exact Bezier form; "
+            "it is evaluated natively (evaluate()/flatten() on the CPU, glsl() for the GPU)"
+        )
+
+    @abc.abstractmethod
+    def flatten(self, tolerance: float) -> np.ndarray:
+        """Polyline ``(m, d)`` within ``tolerance`` of the curve, from the curve itself."""
+
+    @abc.abstractmethod
+    def glsl(self, name: str = "parametric") -> str:
+        """GLSL 4.30 source of the curve's position and first two derivatives, prefixed ``name``."""
+
+    def segment_bound(self, tolerance: float) -> int:
+        """Uniform segments in ``t`` that keep the chords within ``tolerance`` (object units) of the curve.
+
+        The chord of a piece of parameter length ``h`` deviates from the curve
+        by at most ``h^2 / 8 max|C''|``; with ``max|C''|`` from 512 samples
+        (times 1.25 for what falls between them),
+        ``N = ceil((b - a) sqrt(max|C''| / (8 tolerance)))``, at least 1.
+        """
+        lo, hi = self.domain
+        t = np.linspace(lo, hi, _BOUND_SAMPLES)
+        second = float(np.linalg.norm(self.derivative(t, 2), axis=-1).max()) * _BOUND_MARGIN
+        return max(1, math.ceil((hi - lo) * math.sqrt(second / (8.0 * tolerance)))) if second > 0 else 1
+
+
+@dataclass(frozen=True)
+class BezierNets:
+    """Polynomial Bezier pieces of one degree ``n``, many curves at once.
+
+    ``control_points``: ``(P, n + 1, d)``, piece ``p`` on its own ``u`` in
+    [0, 1]; ``curve_of_piece``: ``(P,)`` int64, the curve each piece belongs
+    to. A curve's pieces are consecutive and in parameter order, and the
+    curves are numbered ``0 .. curve_count - 1`` in order.
+    """
+
+    control_points: np.ndarray
+    curve_of_piece: np.ndarray
+    curve_count: int
+
+    @property
+    def count(self) -> int:
+        """Number of pieces ``P``."""
+        return self.control_points.shape[0]
+
+    @property
+    def degree(self) -> int:
+        return self.control_points.shape[1] - 1
+
+    @property
+    def dimension(self) -> int:
+        return self.control_points.shape[2]
+
+    def first_pieces(self) -> np.ndarray:
+        """``(P,)`` bool: True where a piece starts its curve."""
+        first = np.ones(self.count, dtype=bool)
+        first[1:] = self.curve_of_piece[1:] != self.curve_of_piece[:-1]
+        return first
+
+    def pieces(self) -> list["BezierCurve"]:
+        """The pieces as :class:`BezierCurve` objects, in order (one object per piece: for small families)."""
+        from .bezier import BezierCurve
+
+        return [BezierCurve(points) for points in self.control_points]
+
+
+class CurveFamily(abc.ABC):
+    """Many curves of one kind held as one object (e.g. hair strands), drawn without a per-curve loop.
+
+    A family provides :attr:`dimension`, ``len()``, :meth:`curve` (one
+    member as a :class:`Curve`) and :meth:`to_bezier` (every member's exact
+    Bezier pieces as one :class:`BezierNets`); it inherits iteration and
+    :meth:`frame_points`.
+    """
+
+    @property
+    @abc.abstractmethod
+    def dimension(self) -> int:
+        """Number of coordinates ``d`` of each point."""
+
+    @abc.abstractmethod
+    def __len__(self) -> int:
+        """Number of curves."""
+
+    @abc.abstractmethod
+    def curve(self, index: int) -> Curve:
+        """Member ``index`` (negative counts from the end) as a :class:`Curve`."""
+
+    @abc.abstractmethod
+    def to_bezier(self) -> BezierNets:
+        """Exact Bezier pieces of every member, grouped by curve (:class:`BezierNets`)."""
+
+    @property
+    def piece_count(self) -> int:
+        """Number of pieces :meth:`to_bezier` gives (a kind that knows it without converting overrides this)."""
+        return self.to_bezier().count
+
+    def __iter__(self):
+        return (self.curve(i) for i in range(len(self)))
+
+    def __getitem__(self, index: int) -> Curve:
+        return self.curve(index)
+
+    def frame_points(self) -> np.ndarray:
+        """Points ``(N, d)`` whose box holds the family (for framing): the pieces' control points.
+
+        A kind whose curves pass through known points (interpolating splines) may give those.
+        """
+        return self.to_bezier().control_points.reshape(-1, self.dimension)

@@ -1,10 +1,11 @@
-"""Hair strands: batches of 3D Catmull-Rom splines grown from a sphere (the seed's hair-modeling application).
+"""Hair strands: batches of 3D Catmull-Rom splines grown from a sphere (the hair-modeling application).
 
 A strand is a Catmull-Rom spline through ``k`` control points (centripetal
 knots by default, reflected phantom ends: :mod:`geometry.catmull_rom`).
-:class:`HairStrands` keeps a whole batch as one ``(n, k, 3)`` array and
-converts every span of every strand to cubic Bezier form in one vectorized
-pass, the layout the GPU renderer draws; :meth:`HairStrands.strand` gives one
+:class:`HairStrands` is a :class:`~geometry.curve.CurveFamily`: it keeps a
+whole batch as one ``(n, k, 3)`` array and converts every span of every
+strand to cubic Bezier form in one vectorized pass (:meth:`HairStrands.to_bezier`),
+the layout the GPU renderer draws; :meth:`HairStrands.strand` gives one
 strand as a :class:`CatmullRomSpline` when a single curve is needed.
 
 Growth model of :func:`hair_strands` (all per strand, vectorized over strands):
@@ -32,13 +33,14 @@ import numbers
 import numpy as np
 
 from .validation import GeometryError, as_float_array, as_int, as_scalar, positive_scalar, require_finite
+from .curve import BezierNets, CurveFamily
 from .catmull_rom import CatmullRomSpline, extend_with_phantoms, knot_gaps, parameterization_alpha, span_bezier
 
 #: Allowed ``surface`` values of :func:`hair_strands`.
 SURFACES = ("scalp", "sphere")
 
 
-class HairStrands:
+class HairStrands(CurveFamily):
     """A batch of ``n`` Catmull-Rom strands with ``k`` control points each.
 
     ``control_points``: ``(n, k, 3)``, ``k >= 2``, finite, consecutive points
@@ -118,14 +120,22 @@ class HairStrands:
         """Cubic spans per strand, ``k - 1``."""
         return self._points.shape[1] - 1
 
+    @property
+    def dimension(self) -> int:
+        """3: strands are space curves."""
+        return 3
+
+    @property
+    def piece_count(self) -> int:
+        """Cubic spans of the batch, ``n * (k - 1)``."""
+        return self.strand_count * self.segments_per_strand
+
     def __len__(self) -> int:
         return self.strand_count
 
-    def __getitem__(self, index) -> CatmullRomSpline:
+    def curve(self, index: int) -> CatmullRomSpline:
+        """Strand ``index`` (the :class:`~geometry.curve.CurveFamily` name of :meth:`strand`)."""
         return self.strand(index)
-
-    def __iter__(self):
-        return (self.strand(i) for i in range(self.strand_count))
 
     def __repr__(self) -> str:
         return (
@@ -148,6 +158,17 @@ class HairStrands:
         ``[knots[i, j], knots[i, j + 1]]`` mapped to ``u`` in [0, 1].
         """
         return span_bezier(*extend_with_phantoms(self._points, self._knots)).reshape(-1, 4, 3)
+
+    def to_bezier(self) -> BezierNets:
+        """Every span as a cubic piece (:meth:`to_bezier_control_points`), strand ``i`` owning rows
+        ``i * (k - 1) .. (i + 1) * (k - 1) - 1``."""
+        spans = self.segments_per_strand
+        return BezierNets(self.to_bezier_control_points(),
+                          np.repeat(np.arange(self.strand_count, dtype=np.int64), spans), self.strand_count)
+
+    def frame_points(self) -> np.ndarray:
+        """The control points ``(n * k, 3)``: Catmull-Rom strands pass through them."""
+        return self._points.reshape(-1, 3)
 
 
 def _unit(vectors: np.ndarray) -> np.ndarray:

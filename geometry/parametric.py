@@ -1,14 +1,16 @@
-"""Curves given by expressions in ``t``: the seed's cycloid ``(t - sin t, 1 - cos t)`` and friends.
+"""Curves given by expressions in ``t``: the cycloid ``(t - sin t, 1 - cos t)`` and friends.
 
 ``ParametricCurve(x="t - sin(t)", y="1 - cos(t)", z=None, domain=(0, 2*pi))``
 parses each coordinate with :mod:`geometry.expression` (a hand-written
 parser; never Python ``eval``). The one tree per coordinate gives the numpy
 evaluation, exact derivatives of any order by symbolic differentiation (the
-seed's tangent vector ``(x'(t), y'(t))``), and GLSL for the GPU.
+tangent vector ``(x'(t), y'(t))``), and GLSL for the GPU.
 
-Such a curve is not polynomial, so it has no exact Bezier form:
-:meth:`ParametricCurve.to_bezier` refuses, and :meth:`ParametricCurve.flatten`
-subdivides the curve itself.
+Such a curve is not polynomial, so it has no exact Bezier form: it is a
+:class:`~geometry.curve.NativeCurve` (``to_bezier`` refuses,
+:meth:`ParametricCurve.flatten` subdivides the curve itself,
+:meth:`ParametricCurve.glsl` gives the GPU its evaluation and
+:meth:`~geometry.curve.NativeCurve.segment_bound` its uniform count).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from typing import Callable
 import numpy as np
 
 from .validation import GeometryError, as_int, positive_scalar
-from .curve import Curve
+from .curve import NativeCurve
 from .expression import Node, _format_number, _glsl_float, parse_constant, parse_expression
 from .flatten import _segment_distances
 
@@ -55,7 +57,7 @@ def _glsl_powi(name: str) -> str:
     )
 
 
-class ParametricCurve(Curve):
+class ParametricCurve(NativeCurve):
     """A 2D or 3D curve ``(x(t), y(t)[, z(t)])`` with ``t`` in ``domain``.
 
     ``x``, ``y``, ``z``: expression strings in ``t`` (grammar in
@@ -191,17 +193,6 @@ class ParametricCurve(Curve):
         t = self._check_t(t)
         return self._checked(self._derivative_nodes(order), t, order)
 
-    def to_bezier(self):
-        """Refused: an expression curve is not a (rational) polynomial and has no exact Bezier form.
-
-        It is evaluated natively instead: :meth:`evaluate`/:meth:`flatten` on
-        the CPU, :meth:`glsl` on the GPU.
-        """
-        raise GeometryError(
-            f"to_bezier: {self!r} is not polynomial, so it has no exact Bezier form; "
-            "it is evaluated natively (evaluate()/flatten() on the CPU, glsl() for the GPU)"
-        )
-
     def flatten(self, tolerance: float) -> np.ndarray:
         """Polyline ``(m, d)`` within ``tolerance`` of the curve, ends included.
 
@@ -319,8 +310,8 @@ def _scaled(value, name: str, expression: str) -> str:
 
 
 def _cycloid(radius=1.0, turns=1) -> ParametricCurve:
-    """The seed's cycloid, a point on a rolling circle: ``r (t - sin t, 1 - cos t)``, ``t in [0, 2 pi turns]``."""
-    if radius == 1:  # the seed's text
+    """The cycloid, a point on a rolling circle: ``r (t - sin t, 1 - cos t)``, ``t in [0, 2 pi turns]``."""
+    if radius == 1:  # the expressions as the lecture writes them
         x, y = "t - sin(t)", "1 - cos(t)"
     else:
         x, y = _scaled(radius, "radius", "(t - sin(t))"), _scaled(radius, "radius", "(1 - cos(t))")

@@ -1,8 +1,8 @@
 """Tensor-product Bezier patches of any degree, polynomial or rational.
 
 ``S(u, v) = sum_i sum_j b_i^m(u) b_j^n(v) w_ij P_ij / sum_i sum_j b_i^m(u) b_j^n(v) w_ij``
-on ``(u, v)`` in [0, 1]^2 (``w_ij = 1`` for polynomial patches; the seed's
-cubic case is ``m = n = 3`` with 16 control points). Rational patches work in
+on ``(u, v)`` in [0, 1]^2 (``w_ij = 1`` for polynomial patches; the bicubic
+case is ``m = n = 3`` with 16 control points). Rational patches work in
 homogeneous coordinates ``H_ij = (w_ij P_ij, w_ij)``: evaluation, subdivision
 and degree elevation act on ``H`` and the projection divides by the last
 coordinate. Weights must be > 0, which keeps the denominator positive and
@@ -130,6 +130,10 @@ class BezierPatch(TensorSurface):
         )
 
     # -- subdivision and conversion ------------------------------------------------------
+    def to_bezier(self) -> tuple["BezierPatch"]:
+        """The patch itself, its one exact Bezier piece (the :class:`~geometry.surface.Surfaces` contract)."""
+        return (self,)
+
     def split_u(self, u: float = 0.5) -> tuple["BezierPatch", "BezierPatch"]:
         """The patch on ``[0, u] x [0, 1]`` and ``[u, 1] x [0, 1]``, each reparameterized to [0, 1]^2."""
         t = self._split_parameter(u, "u")

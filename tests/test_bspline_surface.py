@@ -146,7 +146,11 @@ def test_nurbs_cylinder_on_a_tilted_axis():
 def test_to_bezier_reproduces_the_surface_with_shared_boundaries(rational):
     rng = np.random.default_rng(8 + rational)
     surface = random_surface(rng, 3, 2, n_u=7, n_v=6, rational=rational)
-    rows = surface.to_bezier()
+    rows = surface.to_bezier_grid()
+    flat = surface.to_bezier()  # the same patches, flat and row-major
+    assert len(flat) == sum(len(row) for row in rows)
+    for patch, expected in zip(flat, (patch for row in rows for patch in row)):
+        np.testing.assert_array_equal(patch.control_net, expected.control_net)
     breaks_u, breaks_v = surface.breakpoints()
     assert len(rows) == breaks_u.size - 1 and len(rows[0]) == breaks_v.size - 1
     s, t = np.meshgrid(np.linspace(0, 1, 6), np.linspace(0, 1, 6), indexing="ij")

@@ -30,6 +30,7 @@ import numpy as np
 
 from curvepatch.geometry import BezierCurve, GeometryError
 from curvepatch.geometry.curve import Curve
+from curvepatch.geometry.surface import Surface
 
 #: Highest curve degree the GPU kernels take (``CURVEPATCH_MAX_POINTS`` = 32 in the curve programs).
 MAX_CURVE_DEGREE = 31
@@ -273,31 +274,27 @@ def curve_layout(curves: Sequence[Curve]) -> PiecewiseLayout:
 
 
 def surface_layout(surfaces: Sequence) -> PiecewiseLayout:
-    """Pieces of Bezier patches (one piece each) and B-spline/NURBS surfaces (their Bezier grid)."""
+    """Pieces of :class:`geometry.Surface` models (a Bezier patch is its own one piece; B-spline/NURBS
+    surfaces give their Bezier grid, row-major, through ``to_bezier()`` and ``breakpoints()``)."""
     pieces = []
     first = []
     breakpoints = []
     domains = []
     for k, surface in enumerate(surfaces):
-        first.append(len(pieces))
-        if hasattr(surface, "to_bezier") and hasattr(surface, "breakpoints"):
-            grid = surface.to_bezier()
-            bu, bv = (np.asarray(b, dtype=np.float64) for b in surface.breakpoints())
-            if len(grid) != bu.size - 1 or any(len(row) != bv.size - 1 for row in grid):
-                raise GeometryError(f"patches[{k}]: to_bezier() grid does not match breakpoints()")
-            for row in grid:
-                pieces.extend(row)
-            breakpoints.append((bu, bv))
-            domains.append(tuple(tuple(float(x) for x in d) for d in surface.domain))
-        elif hasattr(surface, "homogeneous") and isinstance(getattr(surface, "degree", None), tuple):
-            pieces.append(surface)
-            breakpoints.append((np.array([0.0, 1.0]), np.array([0.0, 1.0])))
-            domains.append(((0.0, 1.0), (0.0, 1.0)))
-        else:
+        if not isinstance(surface, Surface):
             raise GeometryError(
                 f"patches[{k}]: expected a BezierPatch or a BSplineSurface, got {type(surface).__name__} "
                 "(pass a PatchSet's .patches)"
             )
+        first.append(len(pieces))
+        patches = surface.to_bezier()
+        bu, bv = (np.asarray(b, dtype=np.float64) for b in surface.breakpoints())
+        if len(patches) != (bu.size - 1) * (bv.size - 1):
+            raise GeometryError(f"patches[{k}]: to_bezier() gave {len(patches)} patches, but breakpoints() has "
+                                f"{bu.size - 1} x {bv.size - 1} cells")
+        pieces.extend(patches)
+        breakpoints.append((bu, bv))
+        domains.append(tuple(tuple(float(x) for x in d) for d in surface.domain))
     return PiecewiseLayout(pieces, np.array(first, dtype=np.int64), breakpoints, domains)
 
 
