@@ -7,8 +7,7 @@
 #
 # It builds its own venv from this checkout (pip install -e '.[bench]';
 # peers are optional, so a failed extra falls back to a plain install; the
-# install is editable so that every subpackage and ../shared/data/teapot.txt
-# are found from the checkout). On a
+# Utah teapot the render workload draws is package data). On a
 # machine without network access, point WHEELHOUSE at a folder of wheels made
 # beforehand on a connected machine, e.g.
 #   pip download -d wheelhouse numpy moderngl glcontext glfw pillow scipy setuptools wheel
@@ -36,17 +35,10 @@ if ! "${pip[@]}" -e "$repo[bench]"; then
     "${pip[@]}" -e "$repo"
 fi
 
-echo "== teapot"
-(cd "$repo" && "$venv/bin/python" -c "from benchmarks.surfaces import teapot_path; print(teapot_path())") || {
-    echo "the render workload needs the Utah teapot: set CURVEPATCH_TEAPOT=/path/to/teapot.txt or copy it to" \
-         "shared/data/teapot.txt inside or beside the checkout" >&2
-    exit 2
-}
-
 echo "== GL"
 "$venv/bin/python" - <<'PY'
 import os, sys
-from curvepatch.renderer.gpu.context import create_context
+from curvepatch.renderer import create_context
 ctx = create_context("egl")
 info = ctx.info
 print(info["GL_VENDOR"], "|", info["GL_RENDERER"], "|", info["GL_VERSION"])
