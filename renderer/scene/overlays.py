@@ -56,21 +56,16 @@ class Overlays:
 
 
 def control_polygon(obj) -> np.ndarray | None:
-    """The points a curve object's control polygon joins, or None when the kind has none.
+    """The points ``(N, 3)`` a curve object's control polygon joins, or None when its kind has none.
 
-    Kinds with ``control_points`` show those (Bezier, B-spline); interpolating
+    Each kind's table row says which (:attr:`renderer.scene.kinds.ObjectKind.polygon`):
+    kinds with ``control_points`` show those (Bezier, B-spline); interpolating
     kinds (``points``: Catmull-Rom, kappa, Hermite spline) show their data
     points; a Hermite curve shows its Bezier form ``P0, P0 + m0/3, P1 - m1/3, P1``.
     Circles and arcs, parametric curves and strands have none.
     """
-    params = obj.params
-    if "control_points" in params:
-        return to_3d(params["control_points"])
-    if "points" in params:
-        return to_3d(params["points"])
-    if obj.kind == "hermite":
-        return to_3d(obj.geometry.to_bezier()[0].control_points)
-    return None
+    polygon = obj.control_polygon()
+    return None if polygon is None else to_3d(polygon)
 
 
 def construction(curve, t: float) -> tuple[list[np.ndarray], np.ndarray]:

@@ -14,9 +14,10 @@ names the JSON path and what was expected
 are errors with a did-you-mean; NaN and infinities are refused. Errors raised
 by a geometry constructor are re-raised with the object's path in front.
 
-Object kinds live in one table, :data:`OBJECT_KINDS`: kind name -> the keys
-it takes (each with its reader) and the constructor that builds the geometry
-from the validated values. A scene keeps each object's validated JSON
+Object kinds live in one table, :data:`renderer.scene.kinds.OBJECT_KINDS`:
+kind name -> the keys it takes (each with its reader), the constructor that
+builds the geometry from the validated values, what it draws as and what
+the overlays and the viewer may do with it. A scene keeps each object's validated JSON
 parameters, so :meth:`Scene.save` writes back exactly what was loaded (patch
 file paths re-expressed relative to the new file's directory).
 """
@@ -27,7 +28,7 @@ import functools
 import json
 import math
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,14 +41,13 @@ from curvepatch.geometry.files import write_atomic
 from curvepatch.renderer.scene import fields
 from curvepatch.renderer.scene.camera import CameraSpec
 from curvepatch.renderer.scene.fields import SceneError
+from curvepatch.renderer.scene.kinds import (CURVE, CURVES, OBJECT_KINDS, SURFACE, Key, LoadContext, ObjectKind,
+                                             register)
 from curvepatch.renderer.scene.styles import (AUTO_COLORS, DEFAULT_LIGHTS, PAPER, PALETTE, Background, CurveStyle, DirectionalLight, Label,
                      SurfaceStyle, parse_color, parse_lights)
 
 #: Version of the scene format this code reads and writes.
 FORMAT_VERSION = 1
-
-#: What an object draws as: one curve, a family of curves (strands), or a surface (Bezier patches).
-CURVE, CURVES, SURFACE = "curve", "curves", "surface"
 
 PIPELINES = ("tessellation", "compute", "cpu")
 #: ``settings.tessellation``: levels from the pixel tolerance, or one fixed level everywhere.
@@ -58,355 +58,6 @@ SAMPLE_COUNTS = (1, 2, 4, 8)
 #: Largest image side accepted (pixels); larger sides are refused naming this limit.
 MAX_IMAGE_SIDE = 32768
 
-
-# -- object kinds --------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Key:
-    """One key of an object kind: ``read(value, path, context) -> value`` and whether it is required."""
-
-    read: Callable[[Any, str, "LoadContext"], Any]
-    required: bool = False
-    doc: str = ""
-
-
-@dataclass(frozen=True)
-class ObjectKind:
-    """An object type of the scene format: its keys, its category and its geometry constructor.
-
-    ``build(params, context)`` receives the validated values (numpy arrays
-    for point data) of the keys present and returns the geometry: a
-    :class:`geometry.Curve` (category ``"curve"``), a list of curves
-    (``"curves"``) or a surface (``"surface"``: anything with ``to_bezier()``
-    patches, or a :class:`geometry.PatchSet`, or a list of patches).
-    """
-
-    name: str
-    category: str
-    keys: Mapping[str, Key]
-    build: Callable[[dict[str, Any], "LoadContext"], Any]
-    doc: str
-
-
-@dataclass
-class LoadContext:
-    """Where a scene is being read from: relative paths resolve against ``base_dir``."""
-
-    base_dir: Path
-
-
-def _points(min_count=1, dimensions=(2, 3)):
-    return lambda v, p, c: fields.points(v, p, min_count, dimensions)
-
-
-def _point(dimensions=(2, 3)):
-    return lambda v, p, c: fields.point(v, p, dimensions)
-
-
-def _numbers(min_length=0):
-    return lambda v, p, c: fields.numbers_list(v, p, min_length=min_length)
-
-
-def _number(**bounds):
-    return lambda v, p, c: fields.number(v, p, **bounds)
-
-
-def _integer(**bounds):
-    return lambda v, p, c: fields.integer(v, p, **bounds)
-
-
-def _boolean(v, p, c):
-    return fields.boolean(v, p)
-
-
-def _string(choices=None):
-    return lambda v, p, c: fields.string(v, p, choices)
-
-
-def _net(dimensions=(3,)):
-    return lambda v, p, c: fields.point_grid(v, p, 1, 1, dimensions)
-
-
-def _bezier(params, context):
-    return geometry.BezierCurve(params["control_points"], params.get("weights"))
-
-
-def _hermite(params, context):
-    return geometry.HermiteCurve(params["p0"], params["p1"], params["m0"], params["m1"])
-
-
-def _hermite_spline(params, context):
-    return geometry.HermiteSpline(params["points"], params["tangents"], params.get("knots"))
-
-
-def _parameterization(value, path, context):
-    """``"uniform"``, ``"chordal"``, ``"centripetal"`` or a number alpha in [0, 1]."""
-    if isinstance(value, str):
-        return fields.string(value, path, ("uniform", "centripetal", "chordal"))
-    return fields.number(value, path, minimum=0.0, maximum=1.0)
-
-
-def _catmull_rom(params, context):
-    return geometry.CatmullRomSpline(params["points"], params.get("parameterization", "centripetal"),
-                                     closed=params.get("closed", False),
-                                     endpoints=params.get("endpoints", "extrapolate"))
-
-
-def _bspline(params, context):
-    degree = params.get("degree", 3)
-    if params.get("closed", False):
-        if "knots" in params:
-            raise SceneError("knots: a closed B-spline uses uniform periodic knots; remove 'knots' or 'closed'")
-        return geometry.periodic_bspline(params["control_points"], degree, params.get("weights"))
-    return geometry.BSplineCurve(params["control_points"], params.get("knots"), degree, params.get("weights"))
-
-
-def _interpolating_spline(params, context):
-    return geometry.interpolating_bspline(params["points"], params.get("end_conditions", "natural"),
-                                          params.get("parameterization", "chordal"), params.get("tangents"))
-
-
-def _circle(params, context):
-    if params.get("form", "bezier") == "nurbs":
-        return geometry.nurbs_circle(params["center"], params["radius"], params.get("normal"))
-    return geometry.circle(params["center"], params["radius"], params.get("normal"))
-
-
-def _arc(params, context):
-    start, end = math.radians(params["start_deg"]), math.radians(params["end_deg"])
-    if params.get("form", "bezier") == "nurbs":
-        return geometry.nurbs_arc(params["center"], params["radius"], start, end, params.get("normal"))
-    return geometry.circular_arc(params["center"], params["radius"], start, end, params.get("normal"))
-
-
-def _constant(value, path, context):
-    """A number or a constant expression string such as ``"2*pi"``."""
-    if isinstance(value, str):
-        return value
-    return fields.number(value, path)
-
-
-def _domain(value, path, context):
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise SceneError(f'{path}: expected [lo, hi] (numbers or constant expressions like "2*pi")')
-    return [_constant(v, fields.join(path, i), context) for i, v in enumerate(value)]
-
-
-def _expression(value, path, context):
-    return fields.string(value, path)
-
-
-def _parameters(value, path, context):
-    data = fields.mapping(value, path, value.keys() if isinstance(value, Mapping) else ())
-    return {key: _constant(v, fields.join(path, key), context) for key, v in data.items()}
-
-
-def _parametric(params, context):
-    if "preset" in params:
-        for key in ("x", "y", "z", "domain"):
-            if key in params:
-                raise SceneError(f"{key}: a preset defines its own expressions; remove '{key}' or 'preset'")
-        return geometry.ParametricCurve.preset(params["preset"], **params.get("parameters", {}))
-    if "parameters" in params:
-        raise SceneError("parameters: only with 'preset'")
-    for key in ("x", "y"):
-        if key not in params:
-            raise SceneError(f"missing required key {key!r} (or give a 'preset')")
-    return geometry.ParametricCurve(params["x"], params["y"], params.get("z"),
-                                    params.get("domain", [0.0, 2.0 * math.pi]))
-
-
-def _choice(*choices):
-    return lambda v, p, c: fields.string(v, p, choices)
-
-
-OBJECT_KINDS: dict[str, ObjectKind] = {}
-
-
-def register(kind: ObjectKind) -> ObjectKind:
-    """Add an object kind to the scene format."""
-    OBJECT_KINDS[kind.name] = kind
-    return kind
-
-
-_FORM = Key(_choice("bezier", "nurbs"), doc='"bezier" (rational quadratic pieces, default) or "nurbs"')
-
-register(ObjectKind(
-    "bezier", CURVE,
-    {"control_points": Key(_points(2), True, "control points [[x, y(, z)], ...]; degree = count - 1"),
-     "weights": Key(_numbers(), doc="one weight per control point: a rational Bezier curve")},
-    _bezier, "A Bezier curve of any degree, rational when weights are given."))
-register(ObjectKind(
-    "hermite", CURVE,
-    {"p0": Key(_point(), True, "start point"), "p1": Key(_point(), True, "end point"),
-     "m0": Key(_point(), True, "start tangent"), "m1": Key(_point(), True, "end tangent")},
-    _hermite, "A cubic Hermite curve from end points and end tangents."))
-register(ObjectKind(
-    "hermite_spline", CURVE,
-    {"points": Key(_points(2), True, "points the spline passes through"),
-     "tangents": Key(_points(2), True, "one tangent per point"),
-     "knots": Key(_numbers(2), doc="increasing parameter per point (default 0, 1, 2, ...)")},
-    _hermite_spline, "A C1 piecewise cubic Hermite spline."))
-register(ObjectKind(
-    "catmull_rom", CURVE,
-    {"points": Key(_points(2), True, "points the spline passes through"),
-     "parameterization": Key(_parameterization, doc='"centripetal" (default), "chordal", "uniform" or alpha'),
-     "closed": Key(_boolean, doc="wrap around to the first point"),
-     "endpoints": Key(_choice("extrapolate", "guide"), doc='"extrapolate" (default) or "guide"')},
-    _catmull_rom, "A Catmull-Rom spline (Barry-Goldman pyramid) on uniform/chordal/centripetal knots."))
-register(ObjectKind(
-    "bspline", CURVE,
-    {"control_points": Key(_points(2), True, "control points"),
-     "degree": Key(_integer(minimum=1, maximum=15), doc="polynomial degree (default 3)"),
-     "knots": Key(_numbers(2), doc="non-decreasing knot vector of length n + degree + 2 (default clamped uniform)"),
-     "weights": Key(_numbers(), doc="one positive weight per control point: NURBS"),
-     "closed": Key(_boolean, doc="periodic: the control polygon is a closed loop")},
-    _bspline, "A B-spline or NURBS curve of any degree."))
-register(ObjectKind(
-    "interpolating_spline", CURVE,
-    {"points": Key(_points(2), True, "points the C2 cubic passes through"),
-     "end_conditions": Key(_choice("natural", "clamped", "not-a-knot"),
-                           doc='"natural" (default), "clamped" or "not-a-knot"'),
-     "parameterization": Key(_parameterization, doc='"chordal" (default), "centripetal", "uniform" or alpha'),
-     "tangents": Key(_points(2), doc="clamped ends: [start tangent, end tangent]")},
-    _interpolating_spline, "The C2 cubic B-spline through points (natural, clamped or not-a-knot ends)."))
-register(ObjectKind(
-    "circle", CURVE,
-    {"center": Key(_point(), True, "centre"), "radius": Key(_number(positive=True), True, "radius"),
-     "normal": Key(_point((3,)), doc="plane normal for a 3D centre (default +z)"), "form": _FORM},
-    _circle, "An exact circle: four rational quadratic quarter arcs, or the 9-point NURBS circle."))
-register(ObjectKind(
-    "arc", CURVE,
-    {"center": Key(_point(), True, "centre"), "radius": Key(_number(positive=True), True, "radius"),
-     "start_deg": Key(_number(), True, "start angle in degrees"),
-     "end_deg": Key(_number(), True, "end angle in degrees (smaller than the start: clockwise)"),
-     "normal": Key(_point((3,)), doc="plane normal for a 3D centre (default +z)"), "form": _FORM},
-    _arc, "An exact circular arc, in rational quadratic pieces of at most 90 degrees."))
-register(ObjectKind(
-    "parametric", CURVE,
-    {"x": Key(_expression, doc='expression in t, e.g. "t - sin(t)"'), "y": Key(_expression, doc="expression in t"),
-     "z": Key(_expression, doc="expression in t (a 3D curve)"),
-     "domain": Key(_domain, doc='[lo, hi], numbers or constants like "2*pi" (default [0, 2*pi])'),
-     "preset": Key(_choice("cycloid", "circle", "ellipse", "lissajous", "helix", "epicycloid"),
-                   doc="a named curve instead of x/y/z"),
-     "parameters": Key(_parameters, doc='the preset\'s parameters, e.g. {"a": 2}')},
-    _parametric, "A curve (x(t), y(t)[, z(t)]) from expressions, or a named preset."))
-
-def _kappa(params, context):
-    return geometry.KappaCurve(params["points"], closed=params.get("closed", False))
-
-
-def _net_weights(v, p, c):
-    return fields.number_rows(v, p)
-
-
-def _bezier_patch(params, context):
-    return geometry.BezierPatch(params["control_net"], params.get("weights"))
-
-
-def _bspline_surface(params, context):
-    return geometry.BSplineSurface(params["control_net"], params["knots_u"], params["knots_v"],
-                                   params.get("degree_u", 3), params.get("degree_v", 3), params.get("weights"))
-
-
-def _patch_set(params, context):
-    return geometry.PatchSet.load(context.base_dir / params["path"])
-
-
-def _file_path(value, path, context):
-    text = fields.string(value, path)
-    if not text:
-        raise SceneError(f"{path}: expected a file path, got an empty string")
-    return text
-
-
-def _model(params, context):
-    return geometry.demo_model(params["model"])
-
-
-def _sphere(params, context):
-    return geometry.nurbs_sphere(params.get("center", (0.0, 0.0, 0.0)), params.get("radius", 1.0))
-
-
-def _torus(params, context):
-    return geometry.nurbs_torus(params.get("center", (0.0, 0.0, 0.0)), params.get("major_radius", 1.0),
-                                params.get("minor_radius", 0.25))
-
-
-def _cylinder(params, context):
-    return geometry.nurbs_cylinder(params.get("base_center", (0.0, 0.0, 0.0)), params.get("radius", 1.0),
-                                   params.get("height", 1.0), params.get("axis", (0.0, 0.0, 1.0)))
-
-
-register(ObjectKind(
-    "kappa", CURVE,
-    {"points": Key(_points(3, (2,)), True, "2D points; the curve's curvature maxima sit on them"),
-     "closed": Key(_boolean, doc="a closed loop")},
-    _kappa, "A kappa-curve (Yan et al. 2017): quadratic pieces with curvature maxima at the points."))
-register(ObjectKind(
-    "bezier_patch", SURFACE,
-    {"control_net": Key(_net(), True, "(m+1) rows of (n+1) 3D points; [i][j] goes with b_i(u) b_j(v)"),
-     "weights": Key(_net_weights, doc="(m+1) x (n+1) positive weights: a rational patch")},
-    _bezier_patch, "A tensor-product Bezier patch of any degree, rational with weights."))
-register(ObjectKind(
-    "bspline_surface", SURFACE,
-    {"control_net": Key(_net(), True, "grid of 3D control points"),
-     "knots_u": Key(_numbers(2), True, "knot vector along u (rows)"),
-     "knots_v": Key(_numbers(2), True, "knot vector along v (columns)"),
-     "degree_u": Key(_integer(minimum=1, maximum=7), doc="degree along u (default 3)"),
-     "degree_v": Key(_integer(minimum=1, maximum=7), doc="degree along v (default 3)"),
-     "weights": Key(_net_weights, doc="positive weights, one per control point: NURBS")},
-    _bspline_surface, "A B-spline or NURBS surface."))
-register(ObjectKind(
-    "patch_set", SURFACE,
-    {"path": Key(_file_path, True, "patch file in the teapot text format, relative to the scene file")},
-    _patch_set, "Bicubic patches from a file in the classic teapot text format."))
-register(ObjectKind(
-    "model", SURFACE,
-    {"model": Key(_choice("sphere", "torus", "vase", "wave"), True, "which procedural demo model")},
-    _model, "A procedural demo model: exact NURBS sphere and torus, a revolved vase, a bicubic wave sheet."))
-register(ObjectKind(
-    "sphere", SURFACE,
-    {"center": Key(_point((3,)), doc="centre (default origin)"),
-     "radius": Key(_number(positive=True), doc="radius (default 1)")},
-    _sphere, "An exact NURBS sphere."))
-register(ObjectKind(
-    "torus", SURFACE,
-    {"center": Key(_point((3,)), doc="centre (default origin)"),
-     "major_radius": Key(_number(positive=True), doc="distance from the centre to the tube's axis (default 1)"),
-     "minor_radius": Key(_number(positive=True), doc="tube radius (default 0.25)")},
-    _torus, "An exact NURBS torus about z."))
-register(ObjectKind(
-    "cylinder", SURFACE,
-    {"base_center": Key(_point((3,)), doc="centre of the base circle (default origin)"),
-     "radius": Key(_number(positive=True), doc="radius (default 1)"),
-     "height": Key(_number(positive=True), doc="height along the axis (default 1)"),
-     "axis": Key(_point((3,)), doc="axis direction (default +z)")},
-    _cylinder, "An exact NURBS cylinder (open ends)."))
-
-def _hair(params, context):
-    options = {key: params[key] for key in ("points_per_strand", "surface", "radius", "cap_angle", "length",
-                                            "length_variation", "gravity", "curl", "curl_turns", "wander",
-                                            "parameterization", "seed") if key in params}
-    return geometry.hair_strands(params["count"], **options)
-
-
-register(ObjectKind(
-    "hair", CURVES,
-    {"count": Key(_integer(minimum=1, maximum=200000), True, "number of strands"),
-     "points_per_strand": Key(_integer(minimum=2, maximum=64), doc="Catmull-Rom control points per strand (8)"),
-     "surface": Key(_choice("scalp", "sphere"), doc='"scalp" (a cap around +z, default) or "sphere"'),
-     "radius": Key(_number(positive=True), doc="radius of the sphere the strands grow from (1)"),
-     "cap_angle": Key(_number(positive=True, maximum=math.pi), doc="scalp: cap half-angle in radians (1.9)"),
-     "length": Key(_number(positive=True), doc="mean strand length (0.8)"),
-     "length_variation": Key(_number(minimum=0.0, maximum=0.99), doc="relative length spread (0.2)"),
-     "gravity": Key(_number(minimum=0.0), doc="droop per unit length (1.2)"),
-     "curl": Key(_number(minimum=0.0), doc="helix radius of the curl at the tip (0.04)"),
-     "curl_turns": Key(_number(), doc="curl turns along a strand (2)"),
-     "wander": Key(_number(minimum=0.0), doc="random direction change per step (0.05)"),
-     "parameterization": Key(_parameterization, doc='Catmull-Rom knots, "centripetal" by default'),
-     "seed": Key(_integer(minimum=0), doc="random seed: the same seed grows the same strands (0)")},
-    _hair, "Hair: 3D Catmull-Rom strands grown from a sphere (geometry.hair_strands), drawn as lit strokes."))
 
 COMMON_KEYS = ("type", "name", "label", "style", "transform", "visible")
 
@@ -514,36 +165,49 @@ class SceneObject:
     _patch_cache: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
+    def object_kind(self) -> ObjectKind:
+        """This object's row of the kinds table (:data:`renderer.scene.kinds.OBJECT_KINDS`)."""
+        return OBJECT_KINDS[self.kind]
+
+    @property
     def category(self) -> str:
-        return OBJECT_KINDS[self.kind].category
+        """What the object draws as: ``"curve"``, ``"curves"`` (a curve family) or ``"surface"``."""
+        return self.object_kind.category
 
     @property
     def is_curve(self) -> bool:
         return self.category in (CURVE, CURVES)
 
+    @property
+    def family(self) -> geometry.CurveFamily | None:
+        """The :class:`geometry.CurveFamily` this object draws (category ``"curves"``), else None."""
+        return self.geometry if self.category == CURVES else None
+
     def curves(self) -> list:
-        """The curves this object draws (one for a curve, many for strands)."""
-        if self.category in (CURVE, CURVES):
-            if isinstance(self.geometry, (list, tuple, geometry.HairStrands)):
-                return list(self.geometry)
-            return [self.geometry]
-        raise TypeError(f"{self.path}: a {self.kind} is a surface, not curves")
+        """The curves this object draws (one or a few for a curve kind, every member of a family)."""
+        if not self.is_curve:
+            raise TypeError(f"{self.path}: a {self.kind} is a surface, not curves")
+        return self.object_kind.curves(self.geometry)
+
+    def control_polygon(self) -> np.ndarray | None:
+        """The points ``(N, d)`` its control polygon joins (:attr:`ObjectKind.polygon`), or None."""
+        return self.object_kind.polygon(self.params, self.geometry)
 
     def patches(self) -> list:
-        """The surface as Bezier patches (exact conversion, computed once per revision), in a stable order."""
+        """The surface as Bezier patches (exact ``to_bezier()``, computed once per revision), in a stable order."""
         if self.category != SURFACE:
             raise TypeError(f"{self.path}: a {self.kind} is not a surface")
         cached = self._patch_cache
         if cached is None or cached[0] != self.revision:
-            cached = (self.revision, surface_patches(self.geometry))
+            cached = (self.revision, list(self.geometry.to_bezier()))
             self._patch_cache = cached
         return cached[1]
 
     @property
     def dimension(self) -> int:
         """2 for a planar curve object (drawn in the z = 0 plane), else 3."""
-        if isinstance(self.geometry, geometry.HairStrands):
-            return 3
+        if self.family is not None:
+            return int(self.family.dimension)
         if self.is_curve:
             return max(int(c.dimension) for c in self.curves())
         return 3
@@ -556,26 +220,23 @@ class SceneObject:
         palette colour, and display changes such as a viewer's toggles), the
         name, the transform and the visibility stay as they are.
         """
-        kind = OBJECT_KINDS[self.kind]
+        kind = self.object_kind
         merged = {**{k: fields.to_json(v) for k, v in self.params.items()}, **{k: fields.to_json(v) for k, v in params.items()}}
-        data = fields.mapping(merged, self.path, kind.keys, required=_required(kind))
-        self.params, self.geometry = _kind_geometry(kind, data, self.path, self.context or LoadContext(Path.cwd()))
+        data = fields.mapping(merged, self.path, kind.keys, required=kind.required)
+        self.params, self.geometry = kind.read(data, self.path, self.context or LoadContext(Path.cwd()))
         self.revision += 1
 
     def sample_points(self, count: int = 64) -> np.ndarray:
         """World-space points on the object ``(N, 3)`` (for framing and bounds)."""
-        if isinstance(self.geometry, geometry.HairStrands):
-            # Catmull-Rom strands pass through their control points: those frame them.
-            return self.transform.apply(self.geometry.control_points.reshape(-1, 3))
+        if self.family is not None:
+            return self.transform.apply(self.family.frame_points())
         if self.is_curve:
             curves = self.curves()
             per_curve = max(4, count if len(curves) < 64 else 8)
             pts = [c.sample(per_curve) for c in curves]
             style = self.style
             if style.control_polygon is not None or style.control_points is not None:
-                from curvepatch.renderer.scene.overlays import control_polygon
-
-                polygon = control_polygon(self)
+                polygon = self.control_polygon()
                 if polygon is not None:
                     pts.append(polygon)
             return np.concatenate([self.transform.apply(p) for p in pts])
@@ -613,40 +274,8 @@ def _relative_path(target: Path, base_dir: Path) -> str:
         return str(os.path.abspath(target))
 
 
-def surface_patches(surface) -> list:
-    """Bezier patches of a surface: a :class:`geometry.BezierPatch`, a :class:`geometry.PatchSet`,
-    a :class:`geometry.BSplineSurface` (its exact ``to_bezier()`` pieces, row-major) or a list of them."""
-    if isinstance(surface, geometry.BezierPatch):
-        return [surface]
-    if isinstance(surface, geometry.PatchSet):
-        return list(surface.patches)
-    if isinstance(surface, geometry.BSplineSurface):
-        return list(surface.to_patchset().patches)
-    if isinstance(surface, (list, tuple)):
-        return [patch for item in surface for patch in surface_patches(item)]
-    raise TypeError(f"not a surface: {surface!r}")
-
-
 def _color_index(index: int):
     return parse_color(AUTO_COLORS[index % len(AUTO_COLORS)], "palette")
-
-
-def _kind_geometry(kind: ObjectKind, data: Mapping, path: str, context: LoadContext) -> tuple[dict[str, Any], Any]:
-    """The validated values of ``kind``'s keys present in ``data`` and the geometry built from them."""
-    params: dict[str, Any] = {}
-    for key, spec in kind.keys.items():
-        if key in data:
-            params[key] = spec.read(data[key], fields.join(path, key), context)
-    try:
-        return params, kind.build(params, context)
-    except SceneError:
-        raise
-    except (ValueError, OSError) as exc:  # geometry errors name the argument = the JSON key
-        raise SceneError(f"{path}: {exc}") from None
-
-
-def _required(kind: ObjectKind) -> list[str]:
-    return [k for k, key in kind.keys.items() if key.required]
 
 
 def build_object(value: Any, path: str, context: LoadContext, index: int) -> SceneObject:
@@ -658,12 +287,13 @@ def build_object(value: Any, path: str, context: LoadContext, index: int) -> Sce
         raise SceneError(f"{path}: missing 'type' (one of: {', '.join(OBJECT_KINDS)})")
     kind_name = fields.string(value["type"], fields.join(path, "type"), OBJECT_KINDS)
     kind = OBJECT_KINDS[kind_name]
-    data = fields.mapping(value, path, (*COMMON_KEYS, *kind.keys), required=_required(kind))
-    params, built = _kind_geometry(kind, data, path, context)
+    data = fields.mapping(value, path, (*COMMON_KEYS, *kind.keys), required=kind.required)
+    params, built = kind.read(data, path, context)
     style_value = data.get("style", {})
     if isinstance(style_value, Mapping) and style_value.get("construction") not in (None, False) \
-            and kind_name != "bezier":
-        raise SceneError(f"{path}.style.construction: de Casteljau's construction is drawn for 'bezier' "
+            and not kind.construction:
+        drawn_for = ", ".join(f"'{name}'" for name, row in OBJECT_KINDS.items() if row.construction)
+        raise SceneError(f"{path}.style.construction: de Casteljau's construction is drawn for {drawn_for} "
                          f"objects only, not '{kind_name}'")
     auto = _color_index(index)
     if kind.category == SURFACE:
@@ -929,5 +559,6 @@ class Scene:
         write_atomic(path, text.encode("utf-8"))
 
 
-__all__ = ["Scene", "SceneObject", "SceneError", "ObjectKind", "Key", "OBJECT_KINDS", "Transform", "RenderSettings",
+__all__ = ["Scene", "SceneObject", "SceneError", "ObjectKind", "Key", "OBJECT_KINDS", "LoadContext", "CURVE", "CURVES",
+           "SURFACE", "Transform", "RenderSettings",
            "MAX_IMAGE_SIDE", "MAX_UNIFORM_LEVEL", "TESSELLATION_MODES", "PALETTE", "register", "build_object"]
