@@ -9,6 +9,11 @@ string ready for the driver:
   is included at most once per shader (an implicit ``#pragma once``); a file
   that includes itself through a chain is an error naming the chain.
 * ``defines`` become ``#define NAME VALUE`` lines right after ``#version``.
+* ``prelude``: generated GLSL (an expression curve's
+  :meth:`geometry.ParametricCurve.glsl`) goes right after the defines, before
+  the file's first line, as a file of its own in the ``#line`` numbering; it
+  may ``#include`` package files but has no ``#version``. This is the one way
+  generated code enters a shader.
 * ``#line`` directives keep line numbers. Each file gets a number ``id``
   (the root file 0, includes 1, 2, ... in order of first inclusion) and its
   line ``n`` is announced as ``#line id * LINE_STRIDE + n id``. Drivers that
@@ -110,6 +115,25 @@ def _format_define(name: str, value) -> str:
     return f"#define {name} {text}"
 
 
+#: Storage-buffer bindings are ``#define CURVEPATCH_BINDING_<NAME> <n>`` lines of this file.
+BINDINGS_FILE = "lib/buffers.glsl"
+_BINDING = re.compile(r"^\s*#\s*define\s+CURVEPATCH_BINDING_([A-Z0-9_]+)\s+(\d+)\s*$", re.M)
+
+
+def bindings() -> dict[str, int]:
+    """Every storage-buffer binding of :data:`BINDINGS_FILE`, ``{"OUTPUT": 2, ...}`` (the GLSL names without
+    the ``CURVEPATCH_BINDING_`` prefix), for the host code that binds those buffers."""
+    return {name: int(number) for name, number in _BINDING.findall((SHADER_ROOT / BINDINGS_FILE).read_text())}
+
+
+def binding(name: str) -> int:
+    """The binding point ``CURVEPATCH_BINDING_<name>`` of :data:`BINDINGS_FILE` (e.g. ``binding("OUTPUT")``)."""
+    table = bindings()
+    if name not in table:
+        raise ShaderError(f"binding: {name!r} is not one of {sorted(table)} in shaders/{BINDINGS_FILE}")
+    return table[name]
+
+
 class _Preprocessor:
     def __init__(self):
         self.files: list[str] = []
@@ -142,8 +166,17 @@ class _Preprocessor:
         searched = ", ".join(_display_name(c) for c in candidates)
         raise ShaderError(f'{display}:{line}: #include "{target}": file not found (searched {searched})')
 
+    def header(self, defines: Mapping[str, object] | None, prelude: tuple[str, str] | None, stack: list[str]) -> None:
+        """The root file's ``#define`` lines, then the ``(text, name)`` prelude as a file of its own."""
+        for name, value in (defines or {}).items():
+            self.emit(_format_define(name, value), None)
+        if prelude is not None:
+            text, name = prelude
+            self.process(text, name, None, stack, None)
+
     def process(
-        self, text: str, display: str, path: Path | None, stack: list[str], defines: Mapping[str, object] | None
+        self, text: str, display: str, path: Path | None, stack: list[str], defines: Mapping[str, object] | None,
+        prelude: tuple[str, str] | None = None,
     ) -> None:
         file_id = self.file_id(display)
         is_root = not stack
@@ -157,8 +190,7 @@ class _Preprocessor:
         else:
             if is_root:
                 # A library file loaded on its own (no #version): defines go first.
-                for name, value in (defines or {}).items():
-                    self.emit(_format_define(name, value), None)
+                self.header(defines, prelude, stack)
             self.line_directive(file_id, 1)
         for number, line in enumerate(lines, start=1):
             where = ShaderLocation(display, number)
@@ -168,8 +200,7 @@ class _Preprocessor:
                 if number != version_at:
                     raise ShaderError(f"{display}:{number}: a second #version line")
                 self.emit(line, where)
-                for name, value in (defines or {}).items():
-                    self.emit(_format_define(name, value), None)
+                self.header(defines, prelude, stack)
                 self.line_directive(file_id, number + 1)
                 continue
             match = _INCLUDE.match(line)
@@ -193,18 +224,22 @@ class _Preprocessor:
             self.line_directive(file_id, number + 1)
 
 
-def preprocess(text: str, name: str = "<string>", defines: Mapping[str, object] | None = None, path: Path | None = None) -> ShaderSource:
-    """Resolve includes and inject ``defines`` into GLSL ``text`` (see the module doc).
+def preprocess(text: str, name: str = "<string>", defines: Mapping[str, object] | None = None, path: Path | None = None,
+               prelude: str | None = None, prelude_name: str = "<generated GLSL>") -> ShaderSource:
+    """Resolve includes and inject ``defines`` and ``prelude`` into GLSL ``text`` (see the module doc).
 
-    ``name`` is how errors refer to this text; ``path`` (optional) is where
-    relative includes are looked up from (else only the shader root).
+    ``name`` is how errors refer to this text, ``prelude_name`` how they refer
+    to the prelude; ``path`` (optional) is where relative includes are looked
+    up from (else only the shader root).
     """
     if defines is not None and not isinstance(defines, Mapping):
         raise ShaderError(f"defines: expected a mapping name -> value, got {type(defines).__name__}")
+    if prelude is not None and not isinstance(prelude, str):
+        raise ShaderError(f"prelude: expected GLSL text (str), got {type(prelude).__name__}")
     processor = _Preprocessor()
     if path is not None:
         processor.included.add(path.resolve())
-    processor.process(text, name, path, [], defines)
+    processor.process(text, name, path, [], defines, None if prelude is None else (prelude, prelude_name))
     return ShaderSource("\n".join(processor.out_text) + "\n", name, tuple(processor.files), tuple(processor.out_where))
 
 
@@ -216,10 +251,11 @@ def shader_path(name: str) -> Path:
     return path
 
 
-def load(name: str, defines: Mapping[str, object] | None = None) -> ShaderSource:
-    """Preprocessed source of the package shader ``name`` with ``defines`` injected."""
+def load(name: str, defines: Mapping[str, object] | None = None, prelude: str | None = None,
+         prelude_name: str = "<generated GLSL>") -> ShaderSource:
+    """Preprocessed source of the package shader ``name`` with ``defines`` and the generated ``prelude`` injected."""
     path = shader_path(name)
-    return preprocess(path.read_text(), _display_name(path), defines, path)
+    return preprocess(path.read_text(), _display_name(path), defines, path, prelude, prelude_name)
 
 
 # -- compiling, with driver logs mapped back to the original files --------------------------------

@@ -1,5 +1,5 @@
 #version 430
-// Bezier curve segments at per-sample parameters (renderer/evaluator.py):
+// Bezier curve pieces at per-sample parameters (renderer/gpu/curves.py):
 //   outputs[i] = (d^u_order C / dt^u_order)(sample_parameter[k]) of segment sample_primitive_of(i),
 //   k = sample_parameter_index(i)
 // for i < u_sample_count (dispatch: lib/samples.glsl).
@@ -18,6 +18,6 @@ void main() {
         return;
     }
     realvec3 d[CURVEPATCH_MAX_ORDER + 1];
-    evaluate_curve_segment(curve_segment(sample_primitive_of(i)), sample_parameter[sample_parameter_index(i)], u_order, d);
+    evaluate_curve_piece(curve_piece(sample_primitive_of(i)), sample_parameter[sample_parameter_index(i)], u_order, d);
     outputs[i] = realvec4(d[u_order], 0);
 }

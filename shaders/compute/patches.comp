@@ -1,5 +1,5 @@
 #version 430
-// Bezier patches at per-sample parameters (renderer/evaluator.py): for
+// Bezier patches at per-sample parameters (renderer/gpu/patches.py): for
 // sample i < u_sample_count of patch sample_primitive_of(i) at
 // sample_parameter[sample_parameter_index(i)] = (u, v), the records
 //   r = 0: S,  1: dS/du,  2: dS/dv,  3: unit normal (3D patches: u_normals = 1, else 0)

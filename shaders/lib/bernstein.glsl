@@ -36,7 +36,7 @@ real falling_factorial(int n, int k) {
 
 // Basis tables (patches) hold up to degree CURVEPATCH_BASIS_POINTS - 1: 8 by
 // default (degree 7), 4 in programs built for bicubic-or-lower data
-// (renderer/gpu_data.py patch_program_defines: a quarter of the table code,
+// (renderer/gpu/packing.py patch_program_defines: a quarter of the table code,
 // bitwise the same results, since every loop is guarded by the degree).
 #ifndef CURVEPATCH_BASIS_POINTS
 #define CURVEPATCH_BASIS_POINTS 8

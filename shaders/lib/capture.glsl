@@ -1,5 +1,6 @@
 // Capture buffer for the tessellation evaluation stages built with
-// #define CAPTURE (binding 2, std430), read by renderer/evaluator.py:
+// #define CAPTURE (the output binding of lib/buffers.glsl, std430), read by
+// renderer/gpu/capture.py:
 //
 //   uint capture_count      atomically incremented per evaluated vertex
 //   uint capture_capacity   records that fit; vertices beyond it are counted, not written
@@ -11,7 +12,7 @@
 // (t, 0)), ids (primitive index, sub-domain index, 0, 0). The evaluation
 // stage may run more than once per vertex: duplicates are allowed.
 
-#include "precision.glsl"
+#include "buffers.glsl"
 
 struct CaptureRecord {
     realvec4 position;
@@ -20,7 +21,7 @@ struct CaptureRecord {
     ivec4 ids;
 };
 
-layout(std430, binding = 2) buffer CurvepatchCapture {
+layout(std430, binding = CURVEPATCH_BINDING_OUTPUT) buffer CurvepatchCapture {
     uint capture_count;
     uint capture_capacity;
     uint capture_reserved0;

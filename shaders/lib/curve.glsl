@@ -1,18 +1,18 @@
-// Bezier curve segments from the storage buffers (lib/buffers.glsl):
-// position and derivatives of one segment at its local parameter t in [0, 1].
+// Bezier curve pieces from the storage buffers (lib/buffers.glsl):
+// position and derivatives of one piece at its local parameter t in [0, 1].
 
 #include "buffers.glsl"
 #include "rational.glsl"
 
 // d[k] = d^k C / dt^k at t for k = 0..order (order <= CURVEPATCH_MAX_ORDER).
-void evaluate_curve_segment(CurveSegment segment, real t, int order, out realvec3 d[CURVEPATCH_MAX_ORDER + 1]) {
+void evaluate_curve_piece(CurvePiece piece, real t, int order, out realvec3 d[CURVEPATCH_MAX_ORDER + 1]) {
     realvec4 points[CURVEPATCH_MAX_POINTS];
-    for (int i = 0; i <= segment.degree; ++i) {
-        points[i] = control_points[segment.first_point + i];
+    for (int i = 0; i <= piece.degree; ++i) {
+        points[i] = control_points[piece.first_point + i];
     }
     realvec4 h[CURVEPATCH_MAX_ORDER + 1];
-    de_casteljau_derivatives(points, segment.degree, t, order, h);
-    if (segment.rational) {
+    de_casteljau_derivatives(points, piece.degree, t, order, h);
+    if (piece.rational) {
         project_curve_derivatives(h, order, d);
     } else {
         // w = 1 exactly: skip the division (de Casteljau of ones is not exactly 1 in floating point).
@@ -22,8 +22,8 @@ void evaluate_curve_segment(CurveSegment segment, real t, int order, out realvec
     }
 }
 
-realvec3 curve_segment_position(CurveSegment segment, real t) {
+realvec3 curve_piece_position(CurvePiece piece, real t) {
     realvec3 d[CURVEPATCH_MAX_ORDER + 1];
-    evaluate_curve_segment(segment, t, 0, d);
+    evaluate_curve_piece(piece, t, 0, d);
     return d[0];
 }

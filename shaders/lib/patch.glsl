@@ -82,17 +82,17 @@ realvec2 grid_pair(int k, int n) {
     return pair;
 }
 
-// Sub-domain coordinate c (gl_TessCoord.x or .y) of cell `cell` of `cells`:
-//   ((cell + c) / cells, ((cells - 1 - cell) + (1 - c)) / cells),
+// Sub-domain coordinate c (gl_TessCoord.x or .y) of sub-domain `subdomain` of `count`:
+//   ((subdomain + c) / count, ((count - 1 - subdomain) + (1 - c)) / count),
 // each by one division. The tessellator's edge coordinates come in exact
 // complements (1 - c is exact and is the coordinate the neighbour gets:
 // GL 4.6 section 11.2.2 invariance, measured on llvmpipe in docs/gpu.md),
 // so the patch across a shared edge that runs it the other way holds the
-// same pair swapped, and the two cells on either side of a sub-domain
+// same pair swapped, and the two sub-domains on either side of a sub-domain
 // border hold the same pair.
-realvec2 subdomain_pair(int cell, int cells, float coordinate) {
-    precise realvec2 pair = realvec2(real(cell) + real(coordinate), real(cells - 1 - cell) + real(1.0 - coordinate))
-                            / real(cells);
+realvec2 subdomain_pair(int subdomain, int count, float coordinate) {
+    precise realvec2 pair = realvec2(real(subdomain) + real(coordinate), real(count - 1 - subdomain) + real(1.0 - coordinate))
+                            / real(count);
     return pair;
 }
 

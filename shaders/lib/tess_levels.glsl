@@ -1,5 +1,6 @@
-// Segment counts from a chordal tolerance (mirrors geometry/tessellate.py
-// second_derivative_bounds and renderer/tessellation_levels.py).
+// Segment counts from a chordal tolerance. The CPU mirror is
+// geometry/tessellate.py net_segment_counts (tests/test_level_mirror.py runs
+// both on the same nets).
 //
 // A grid of cells hu x hv on a patch has chordal error
 //   E <= (1/8) (M_uu hu^2 + 2 M_uv hu hv + M_vv hv^2)
@@ -122,4 +123,28 @@ BendBounds second_derivative_bounds(in vec4 q[CURVEPATCH_TESS_NET_POINTS], int m
 // max(1, ceil(sqrt(numerator / tolerance))) as a float level.
 float segment_count(float numerator, float tolerance) {
     return max(1.0, ceil(sqrt(numerator / tolerance)));
+}
+
+// A patch's inner counts (along u, along v) from its net's bounds.
+vec2 patch_inner_counts(BendBounds bounds, float tolerance) {
+    return vec2(segment_count((bounds.uu + bounds.uv) / 4.0, tolerance),
+                segment_count((bounds.vv + bounds.uv) / 4.0, tolerance));
+}
+
+// The count of patch edge `edge` (0..3: u = 0, v = 0, u = 1, v = 1, the
+// gl_TessLevelOuter order) of the (m + 1) x (n + 1) net q: Wang's count of
+// that edge curve's own control points, so two patches sharing the edge
+// agree. The edge u = 0 is row i = 0 and runs along v.
+float patch_edge_count(in vec4 q[CURVEPATCH_TESS_NET_POINTS], int m, int n, int edge, bool rational, float tolerance) {
+    bool u_edge = edge == 0 || edge == 2;
+    bool far = edge >= 2;
+    int first = u_edge ? (far ? m * (n + 1) : 0) : (far ? n : 0);
+    int stride = u_edge ? 1 : n + 1;
+    int degree = u_edge ? n : m;
+    vec4 curve[CURVEPATCH_TESS_NET_POINTS];
+    for (int k = 0; k <= degree; ++k) {
+        curve[k] = q[first + k * stride];
+    }
+    BendBounds bounds = second_derivative_bounds(curve, degree, 0, rational);
+    return segment_count(bounds.uu / 8.0, tolerance);
 }

@@ -1,26 +1,26 @@
 // Uniforms of the tessellation stages (tess/*.tesc, tess/*.tese), set by the
-// pipeline that draws them (or by renderer/evaluator.py for capture):
+// pipeline that draws them (or by renderer/gpu/capture.py):
 //
 //   mat4  u_model, u_view, u_projection   object -> world -> eye -> clip
 //   vec2  u_viewport                      viewport size in pixels
 //   int   u_level_mode                    how levels are chosen:
-//           CURVEPATCH_LEVELS_FIXED      every level = u_level
+//           CURVEPATCH_LEVELS_UNIFORM    every level = u_level
 //           CURVEPATCH_LEVELS_OBJECT     chordal tolerance u_tolerance (object units)
 //           CURVEPATCH_LEVELS_SCREEN     chordal tolerance u_tolerance_px (pixels)
 //   float u_level, u_tolerance, u_tolerance_px
-//           (fixed mode: u_level = N segments per curve piece / patch edge in
-//           all, shared exactly among the S sub-domains: see fixed_first)
-//   float u_max_level                     cap (renderer/tessellation_levels.py safe_level:
+//           (uniform mode: u_level = N segments per curve piece / patch edge in
+//           all, shared exactly among the S sub-domains: see uniform_first)
+//   float u_max_level                     cap (renderer/gpu/levels.py safe_level:
 //                                         32 on llvmpipe, whose output is wrong above ~40)
 //   int   u_subdivisions                  S >= 1: each patch is drawn as S x S sub-domains
-//                                         (instances = S * S), each curve segment as S
-//                                         pieces (instances = S); levels are divided by S
+//                                         (instances = S * S), each curve piece as S
+//                                         sub-domains (instances = S); levels are divided by S
 //
 // Levels computed from a tolerance are full-edge counts divided by S and
 // clamped to [1, u_max_level]; an edge's count depends on that edge's
 // control points alone, so patches sharing an edge agree (crack-free).
 
-#define CURVEPATCH_LEVELS_FIXED 0
+#define CURVEPATCH_LEVELS_UNIFORM 0
 #define CURVEPATCH_LEVELS_OBJECT 1
 #define CURVEPATCH_LEVELS_SCREEN 2
 
@@ -35,23 +35,23 @@ uniform float u_tolerance_px;
 uniform float u_max_level;
 uniform int u_subdivisions;
 
-// Fixed mode: sub-domain `cell` of S takes segments fixed_first(cell) ..
-// fixed_first(cell + 1) - 1 of the N = u_level, so every vertex lies at a
+// Uniform mode: sub-domain `subdomain` of S takes segments uniform_first(subdomain) ..
+// uniform_first(subdomain + 1) - 1 of the N = u_level, so every vertex lies at a
 // multiple k / N of the piece's (or edge's) parameter and the counts differ
 // by at most one (the host picks S = ceil(N / cap): each is <= the cap).
-int fixed_total() {
+int uniform_total() {
     return int(u_level + 0.5);
 }
-int fixed_first(int cell) {
-    return (cell * fixed_total()) / max(u_subdivisions, 1);
+int uniform_first(int subdomain) {
+    return (subdomain * uniform_total()) / max(u_subdivisions, 1);
 }
-float fixed_count(int cell) {
-    return float(fixed_first(cell + 1) - fixed_first(cell));
+float uniform_count(int subdomain) {
+    return float(uniform_first(subdomain + 1) - uniform_first(subdomain));
 }
 // The vertex number k in 0..N of tessellation coordinate `coordinate` (a multiple of
-// 1 / fixed_count(cell) from the tessellator) in sub-domain `cell`.
-int fixed_index(int cell, float coordinate) {
-    return fixed_first(cell) + int(round(coordinate * fixed_count(cell)));
+// 1 / uniform_count(subdomain) from the tessellator) in sub-domain `subdomain`.
+int uniform_index(int subdomain, float coordinate) {
+    return uniform_first(subdomain) + int(round(coordinate * uniform_count(subdomain)));
 }
 
 // Full-primitive segment count -> the level of one of S sub-domains.
@@ -79,7 +79,7 @@ vec4 level_net_point(vec3 p, float w, inout bool bounded) {
 // level_net_point of a homogeneous control point h = (w P, w) (lib/buffers.glsl;
 // its weight is 1 unless the primitive is rational). A weight <= 0 voids the
 // quotient-rule bound: `bounded` turns false there too (as the CPU mirror,
-// renderer/pipelines/gpu_objects.py screen_counts, gives NaN).
+// renderer/pipelines/control_buffers.py screen_counts, gives NaN).
 vec4 level_net_homogeneous(vec4 h, bool rational, inout bool bounded) {
     float w = rational ? h.w : 1.0;
     if (w <= 0.0) {

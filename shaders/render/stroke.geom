@@ -23,15 +23,16 @@ in vec3 te_tangent_world[];
 in float te_t[];
 flat in int te_curve[];
 
-#ifdef SEGMENT_CURVE_TABLE
-// Tessellated curves number their Bezier segments; strands are coloured per
-// curve, so map segment -> curve (renderer/pipelines/gpu_objects.py, binding 5).
-layout(std430, binding = 5) readonly buffer SegmentCurves {
-    int segment_curve[];
+#ifdef PIECE_CURVE_TABLE
+// Tessellated curves number their Bezier pieces; strands are coloured per
+// curve, so map piece -> curve (renderer/pipelines/control_buffers.py).
+#include "lib/buffers.glsl"
+layout(std430, binding = CURVEPATCH_BINDING_PIECE_CURVES) readonly buffer PieceCurves {
+    int piece_curve[];
 };
-#define CURVE_OF(segment) segment_curve[segment]
+#define CURVE_OF(piece) piece_curve[piece]
 #else
-#define CURVE_OF(segment) (segment)
+#define CURVE_OF(piece) (piece)
 #endif
 
 uniform mat4 u_view;
@@ -39,7 +40,7 @@ uniform mat4 u_projection;
 uniform vec2 u_viewport;     // pixels of the render target (the tile)
 uniform float u_width_px;
 
-uniform int u_segment_count; // tessellated curves: the number of Bezier segments (curve ends)
+uniform int u_piece_count;   // tessellated curves: the number of Bezier pieces (curve ends)
 
 flat out vec4 g_segment;     // segment end points in target pixels (x0, y0, x1, y1)
 flat out vec4 g_join0;       // join line at end 0: (point, unit direction along the curve) or zero direction
@@ -74,12 +75,12 @@ vec2 screen_tangent(vec4 clip, vec3 tangent_world, mat4 view_projection) {
 
 // Is end `end` of this line an end of its curve (where the stroke gets a cap)?
 bool curve_end(int end) {
-#ifdef SEGMENT_CURVE_TABLE
-    int segment = te_curve[0];
+#ifdef PIECE_CURVE_TABLE
+    int piece = te_curve[0];
     if (end == 0) {
-        return te_t[0] <= 0.0 && (segment == 0 || CURVE_OF(segment - 1) != CURVE_OF(segment));
+        return te_t[0] <= 0.0 && (piece == 0 || CURVE_OF(piece - 1) != CURVE_OF(piece));
     }
-    return te_t[1] >= 1.0 && (segment == u_segment_count - 1 || CURVE_OF(segment + 1) != CURVE_OF(segment));
+    return te_t[1] >= 1.0 && (piece == u_piece_count - 1 || CURVE_OF(piece + 1) != CURVE_OF(piece));
 #else
     // Line lists (render/stroke.vert) carry t = 0 and t = 1 only at the ends of each curve.
     return end == 0 ? te_t[0] <= 0.0 : te_t[1] >= 1.0;

@@ -43,7 +43,7 @@ uniform float u_iso_width;
 uniform vec4 u_iso_color;          // sRGB + opacity
 uniform float u_wire_width;        // 0 = off
 uniform vec4 u_wire_color;         // sRGB + opacity
-uniform vec2 u_image_offset;       // tile offset in the whole image (dither)
+uniform vec2 u_tile_offset;        // this tile's lower-left corner in the image, pixels (dither)
 
 #ifdef CURVATURE
 #include "render/curvature.glsl"
@@ -117,6 +117,6 @@ void main() {
         float c = clamp(u_wire_width * 0.5 + 0.5 - d, 0.0, 1.0) * u_wire_color.a;
         color = mix(color, u_wire_color.rgb, c);
     }
-    color += dither(gl_FragCoord.xy + u_image_offset);
+    color += dither(gl_FragCoord.xy + u_tile_offset);
     frag_color = vec4(color * u_color.a, u_color.a);
 }

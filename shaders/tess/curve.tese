@@ -1,8 +1,8 @@
 #version 430
-// Tessellation evaluation for Bezier curve segments as isolines (after
+// Tessellation evaluation for Bezier curve pieces as isolines (after
 // tess/curve.tesc). Evaluates the segment with lib/curve.glsl at
-// t = (piece + gl_TessCoord.x) / S, or in fixed mode at t = k / N, the vertex's
-// number among the N = u_level segments (lib/tess_uniforms.glsl fixed_index);
+// t = (subdomain + gl_TessCoord.x) / S, or in uniform mode at t = k / N, the vertex's
+// number among the N = u_level segments (lib/tess_uniforms.glsl uniform_index);
 // the isoline sits at gl_TessCoord.y = 0.
 //
 // Outputs: te_position_world = (u_model * C(t)).xyz,
@@ -29,7 +29,7 @@ layout(isolines, equal_spacing) in;
 #endif
 
 patch in int tc_primitive;
-patch in int tc_piece;
+patch in int tc_subdomain;
 
 precise out vec3 te_position_world;
 out vec3 te_tangent_world;
@@ -38,14 +38,14 @@ flat out int te_curve;
 precise gl_Position;
 
 void main() {
-    precise real t = u_level_mode == CURVEPATCH_LEVELS_FIXED
-        ? real(fixed_index(tc_piece, gl_TessCoord.x)) / real(fixed_total())
-        : (real(tc_piece) + real(gl_TessCoord.x)) / real(max(u_subdivisions, 1));
+    precise real t = u_level_mode == CURVEPATCH_LEVELS_UNIFORM
+        ? real(uniform_index(tc_subdomain, gl_TessCoord.x)) / real(uniform_total())
+        : (real(tc_subdomain) + real(gl_TessCoord.x)) / real(max(u_subdivisions, 1));
     realvec3 d[CURVEPATCH_MAX_ORDER + 1];
-    evaluate_curve_segment(curve_segment(tc_primitive), t, 1, d);
+    evaluate_curve_piece(curve_piece(tc_primitive), t, 1, d);
 #ifdef CAPTURE
     capture_vertex(d[0], d[1], realvec4(real(gl_TessCoord.x), real(gl_TessCoord.y), t, real(0)), tc_primitive,
-                   tc_piece);
+                   tc_subdomain);
 #endif
     vec4 world = u_model * vec4(vec3(d[0]), 1.0);
     te_position_world = world.xyz;

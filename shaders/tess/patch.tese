@@ -1,13 +1,13 @@
 #version 430
 // Tessellation evaluation for Bezier patches (after tess/patch.tesc).
-// Evaluates the patch at (u, v) = (cell + gl_TessCoord.xy) / S, the cell's
-// sub-rectangle of [0, 1]^2 (S = u_subdivisions), or in fixed mode at the
+// Evaluates the patch at (u, v) = (subdomain + gl_TessCoord.xy) / S, the sub-domain's
+// sub-rectangle of [0, 1]^2 (S = u_subdivisions), or in uniform mode at the
 // grid parameters (k / N, l / N) of the vertex's numbers among the N = u_level
-// segments per edge (lib/tess_uniforms.glsl fixed_index: the compute
+// segments per edge (lib/tess_uniforms.glsl uniform_index: the compute
 // pipeline's uniform grid, bit for bit), with lib/patch.glsl, from the
 // parameter pairs (u, 1 - u), (v, 1 - v) of subdomain_pair / grid_pair:
 // vertices on an edge shared with another patch, or on a border between two
-// cells, get bit-identical positions from both sides.
+// sub-domains, get bit-identical positions from both sides.
 //
 // Outputs: te_position_world = (u_model * S(u, v)).xyz,
 //          te_normal_world   = unit normal through the inverse transpose of u_model,
@@ -19,7 +19,7 @@
 //          CURVEPATCH_FLOAT64     evaluate in double precision (capture)
 //          CURVEPATCH_BASIS_POINTS  4 for data of degree <= 3 per direction (faster JIT and
 //                              evaluation, same bits), default 8 (any degree up to 7);
-//                              renderer/gpu_data.py patch_program_defines picks it, and it
+//                              renderer/gpu/packing.py patch_program_defines picks it, and it
 //                              sizes tess/patch.tesc's nets too
 #ifndef CURVEPATCH_MAX_POINTS
 #define CURVEPATCH_MAX_POINTS 8
@@ -37,7 +37,7 @@ layout(quads, equal_spacing, ccw) in;
 #endif
 
 patch in int tc_primitive;
-patch in ivec2 tc_cell;
+patch in ivec2 tc_subdomain;
 
 precise out vec3 te_position_world;
 out vec3 te_normal_world;
@@ -47,15 +47,15 @@ precise gl_Position;
 
 void main() {
     int subdivisions = max(u_subdivisions, 1);
-    bool fixed_levels = u_level_mode == CURVEPATCH_LEVELS_FIXED;
-    precise realvec2 pu = fixed_levels ? grid_pair(fixed_index(tc_cell.x, gl_TessCoord.x), fixed_total())
-                                : subdomain_pair(tc_cell.x, subdivisions, gl_TessCoord.x);
-    precise realvec2 pv = fixed_levels ? grid_pair(fixed_index(tc_cell.y, gl_TessCoord.y), fixed_total())
-                                : subdomain_pair(tc_cell.y, subdivisions, gl_TessCoord.y);
+    bool uniform_levels = u_level_mode == CURVEPATCH_LEVELS_UNIFORM;
+    precise realvec2 pu = uniform_levels ? grid_pair(uniform_index(tc_subdomain.x, gl_TessCoord.x), uniform_total())
+                                : subdomain_pair(tc_subdomain.x, subdivisions, gl_TessCoord.x);
+    precise realvec2 pv = uniform_levels ? grid_pair(uniform_index(tc_subdomain.y, gl_TessCoord.y), uniform_total())
+                                : subdomain_pair(tc_subdomain.y, subdivisions, gl_TessCoord.y);
     PatchPoint point = evaluate_patch_pairs(tc_primitive, pu, pv);
 #ifdef CAPTURE
     capture_vertex(point.position, point.normal, realvec4(real(gl_TessCoord.x), real(gl_TessCoord.y), pu.x, pv.x),
-                   tc_primitive, tc_cell.y * u_subdivisions + tc_cell.x);
+                   tc_primitive, tc_subdomain.y * u_subdivisions + tc_subdomain.x);
 #endif
     vec4 world = u_model * vec4(vec3(point.position), 1.0);
     te_position_world = world.xyz;

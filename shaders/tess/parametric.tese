@@ -1,7 +1,8 @@
+#version 430
 // Tessellation evaluation for an expression curve (geometry.ParametricCurve)
 // drawn as isolines: the curve's generated GLSL (parametric_position,
-// parametric_derivative, parametric_domain) precedes this file, and the
-// levels come from tess/curve.tesc in fixed mode (u_level uniform segments
+// parametric_derivative, parametric_domain) is the loader's prelude, and the
+// levels come from tess/curve.tesc in uniform mode (u_level uniform segments
 // in all, shared among u_subdivisions instances; the vertex k of them sits at
 // s = k / u_level). Outputs as tess/curve.tese.
 #include "lib/tess_uniforms.glsl"
@@ -9,7 +10,7 @@
 layout(isolines, equal_spacing) in;
 
 patch in int tc_primitive;
-patch in int tc_piece;
+patch in int tc_subdomain;
 
 out vec3 te_position_world;
 out vec3 te_tangent_world;
@@ -17,7 +18,7 @@ out float te_t;
 flat out int te_curve;
 
 void main() {
-    float s = float(fixed_index(tc_piece, gl_TessCoord.x)) / float(fixed_total());
+    float s = float(uniform_index(tc_subdomain, gl_TessCoord.x)) / float(uniform_total());
     float t = mix(parametric_domain.x, parametric_domain.y, s);
     vec4 world = u_model * vec4(parametric_position(t), 1.0);
     te_position_world = world.xyz;

@@ -3,7 +3,7 @@
 // vertex writes the vertex record read by render/surface.vert, and every
 // vertex that starts a grid quad writes that quad's two triangles.
 //
-// Plan (binding 4, from the CPU, crack-free counts of geometry.PatchSet):
+// Plan (lib/mesh.glsl; from the CPU, crack-free counts of geometry.PatchSet):
 // per patch (first_vertex, nu, nv, first_quad); patch k owns the vertices
 // first_vertex .. first_vertex + (nu + 1)(nv + 1) - 1, vertex
 // i * (nv + 1) + j at (u, v) = (i / nu, j / nv). Neighbours with equal
@@ -13,8 +13,7 @@
 // sides, so shared edges coincide bit for bit.
 #define CURVEPATCH_MAX_POINTS 8
 #include "lib/patch.glsl"
-
-layout(local_size_x = 64) in;
+#include "lib/mesh.glsl"
 
 struct MeshVertex {
     vec4 position_patch;   // xyz, patch index as float bits
@@ -22,27 +21,15 @@ struct MeshVertex {
     vec4 uv;
 };
 
-layout(std430, binding = 2) writeonly buffer Vertices { MeshVertex vertices[]; };
-layout(std430, binding = 3) writeonly buffer Indices { uint indices[]; };
-layout(std430, binding = 4) readonly buffer Plan { ivec4 plan[]; };
+layout(std430, binding = CURVEPATCH_BINDING_OUTPUT) writeonly buffer MeshVertices { MeshVertex vertices[]; };
 
 uniform int u_patch_count;
 uniform int u_vertex_count;
 
-int owner(int vertex) {
-    int lo = 0, hi = u_patch_count - 1;
-    while (lo < hi) {
-        int mid = (lo + hi + 1) / 2;
-        if (plan[mid].x <= vertex) lo = mid; else hi = mid - 1;
-    }
-    return lo;
-}
-
 void main() {
-    int width = int(gl_NumWorkGroups.x * gl_WorkGroupSize.x);
-    int vertex = int(gl_GlobalInvocationID.y) * width + int(gl_GlobalInvocationID.x);
+    int vertex = grid_invocation();
     if (vertex >= u_vertex_count) return;
-    int k = owner(vertex);
+    int k = plan_owner(vertex, u_patch_count);
     ivec4 entry = plan[k];
     int local = vertex - entry.x;
     int nu = entry.y, nv = entry.z;
