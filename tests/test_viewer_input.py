@@ -345,3 +345,26 @@ def test_the_lens_blend_ends_on_each_lens():
     assert middle.projection == a.projection and middle.fov_deg == pytest.approx(40.0)
     assert (middle.height, middle.near, middle.far) == pytest.approx((2.0, 0.2, 100.0))
     assert log_lerp(2.0, 32.0, 0.25) == pytest.approx(4.0)
+
+
+# -- what an edit may do comes from the kinds table -----------------------------------------------------------
+def test_editing_asks_the_kind_row_whether_points_can_be_added():
+    from curvepatch.renderer.scene import kinds
+    from curvepatch.renderer.viewer.editing import EditError, insert_point, remove_point
+
+    rigid = kinds.register(dataclasses.replace(kinds.OBJECT_KINDS["bezier"], name="rigid_bezier_test",
+                                               resizable=False))
+    try:
+        scene = Scene.loads(json.dumps({"version": 1, "objects": [
+            {"type": "rigid_bezier_test", "control_points": [[0, 0], [1, 2], [3, 0]]},
+            {"type": "bezier", "control_points": [[0, 0], [1, 2], [3, 0]]}]}))
+        fixed, free = scene.objects
+        for edit in (lambda obj: insert_point(obj, 1, [0.5, 1.0]), lambda obj: remove_point(obj, 1)):
+            with pytest.raises(EditError, match="rigid_bezier_test keeps its number of points"):
+                edit(fixed)
+        assert rigid.name not in kinds.resizable_kinds() and "bezier" in kinds.resizable_kinds()
+        insert_point(free, 1, [0.5, 1.0])
+        np.testing.assert_allclose(free.params["control_points"], [[0, 0], [0.5, 1.0], [1, 2], [3, 0]])
+        assert fixed.params["control_points"].shape == (3, 2)
+    finally:
+        kinds.unregister(rigid.name)

@@ -4,13 +4,16 @@ An object is editable when its kind keeps a list of points in its
 parameters (``control_points``: Bezier, B-spline; ``points``: Catmull-Rom,
 kappa, interpolating and Hermite splines; ``control_net``: Bezier patches,
 B-spline surfaces) and its style shows them (control points, polygon or
-net; ``C`` in the viewer turns them on). Edits change the object's
-parameters and bump its revision, so the renderer refreshes that object's
-buffers in place on the next frame:
+net; ``C`` in the viewer turns them on). What an edit may do with a kind is
+its row of the kinds table (:class:`renderer.scene.kinds.ObjectKind`):
+``resizable`` kinds take added and removed points, and ``incremental``
+ones re-solve warm. Edits change the object's parameters and bump its
+revision, so the renderer refreshes that object's buffers in place on the
+next frame:
 
-* kappa-curves re-solve warm-started from the current solution
-  (:meth:`geometry.KappaCurve.moved` / ``inserted`` / ``removed``), which
-  keeps a drag interactive;
+* incremental kinds (kappa-curves) re-solve warm-started from the current
+  solution (``moved`` / ``inserted`` / ``removed``, e.g.
+  :meth:`geometry.KappaCurve.moved`), which keeps a drag interactive;
 * every other kind rebuilds its geometry from the new points through
   :meth:`renderer.scene.scene.SceneObject.update` (validated like a loaded file).
 
@@ -26,12 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
+from curvepatch.renderer.scene.kinds import resizable_kinds
 from curvepatch.renderer.viewer.arcball import cursor_ray, ray_plane
 
 #: Parameter keys holding an object's editable points, in lookup order.
 POINT_KEYS = ("control_points", "points", "control_net")
-#: Kinds whose point list can grow or shrink (a Hermite spline would need a tangent per point).
-RESIZABLE_KINDS = ("bezier", "bspline", "catmull_rom", "kappa", "interpolating_spline")
 
 
 class EditError(ValueError):
@@ -104,18 +106,24 @@ def object_plane(obj) -> tuple[np.ndarray, np.ndarray]:
 
 # -- applying changes --------------------------------------------------------------------------
 
-def _install_kappa(obj, curve) -> None:
-    """Put a warm-started kappa re-solve in place of ``obj``'s geometry (what ``update`` does, minus the
-    cold solve): new points parameter, new geometry, next revision."""
+def _install_warm(obj, curve) -> None:
+    """Put a warm-started re-solve of an incremental kind in place of ``obj``'s geometry (what ``update``
+    does, minus the cold solve): new points parameter, new geometry, next revision."""
     obj.params = {**obj.params, "points": curve.points}
     obj.geometry = curve
     obj.revision += 1
 
 
+def _check_resizable(obj) -> None:
+    if not obj.object_kind.resizable:
+        raise EditError(f"{obj.path}: a {obj.kind} keeps its number of points; points can be added to and "
+                        f"removed from {', '.join(resizable_kinds())} objects")
+
+
 def move_point(obj, index: int, new_point) -> None:
     """Set editable point ``index`` of ``obj`` to ``new_point`` (object coordinates)."""
-    if obj.kind == "kappa":
-        _install_kappa(obj, obj.geometry.moved(index, new_point))
+    if obj.object_kind.incremental:
+        _install_warm(obj, obj.geometry.moved(index, new_point))
         return
     key = point_key(obj)
     points = np.array(obj.params[key], dtype=np.float64)
@@ -127,11 +135,9 @@ def move_point(obj, index: int, new_point) -> None:
 def insert_point(obj, index: int, point) -> None:
     """Insert ``point`` (object coordinates) before point ``index`` (``index = N`` appends); a weight of 1
     goes with it when the curve is rational."""
-    if obj.kind not in RESIZABLE_KINDS:
-        raise EditError(f"{obj.path}: points can be added to {', '.join(RESIZABLE_KINDS)} objects, "
-                        f"not to a {obj.kind}")
-    if obj.kind == "kappa":
-        _install_kappa(obj, obj.geometry.inserted(index, point))
+    _check_resizable(obj)
+    if obj.object_kind.incremental:
+        _install_warm(obj, obj.geometry.inserted(index, point))
         return
     key = point_key(obj)
     changes = {key: np.insert(np.asarray(obj.params[key], dtype=np.float64), index, point, axis=0)}
@@ -142,11 +148,9 @@ def insert_point(obj, index: int, point) -> None:
 
 def remove_point(obj, index: int) -> None:
     """Remove point ``index`` (and its weight)."""
-    if obj.kind not in RESIZABLE_KINDS:
-        raise EditError(f"{obj.path}: points can be removed from {', '.join(RESIZABLE_KINDS)} objects, "
-                        f"not from a {obj.kind}")
-    if obj.kind == "kappa":
-        _install_kappa(obj, obj.geometry.removed(index))
+    _check_resizable(obj)
+    if obj.object_kind.incremental:
+        _install_warm(obj, obj.geometry.removed(index))
         return
     key = point_key(obj)
     changes = {key: np.delete(np.asarray(obj.params[key], dtype=np.float64), index, axis=0)}
@@ -261,7 +265,7 @@ class Editor:
         best = None
         for object_index in self.editable():
             obj = self.scene.objects[object_index]
-            if not obj.is_curve or obj.kind not in RESIZABLE_KINDS:
+            if not obj.is_curve or not obj.object_kind.resizable:
                 continue
             world = world_points(obj)
             screen = camera.project(world, *size)
