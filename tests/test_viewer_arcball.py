@@ -77,7 +77,7 @@ def test_drag_rotation_takes_a_to_b_about_their_normal(a, b):
     np.testing.assert_allclose(as_scipy(q).apply(a), b, atol=1e-12)
     expected = Rotation.from_rotvec(axis * angle)
     assert same_rotation(q, Quaternion(expected.as_quat()[3], *expected.as_quat()[:3]))
-    # The seed's form: cos(theta/2) + w sin(theta/2).
+    # The arcball quaternion: cos(theta/2) + w sin(theta/2).
     assert q.w == pytest.approx(math.cos(angle / 2), abs=1e-12)
     np.testing.assert_allclose(q.vector, axis * math.sin(angle / 2), atol=1e-12)
 
