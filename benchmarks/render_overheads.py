@@ -38,7 +38,7 @@ def _alternate(render_a, render_b, frames: int) -> tuple[float, float]:
 
 def _queries(ctx, scene, pipeline: str, size, frames: int) -> tuple[float, float]:
     from curvepatch.renderer.output.offscreen import OffscreenRenderer
-    from curvepatch.renderer.pipelines.base import PrimitiveCounter
+    from curvepatch.renderer.pipelines.counters import PrimitiveCounter
 
     counted = PrimitiveCounter.count
 

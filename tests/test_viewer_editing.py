@@ -284,9 +284,9 @@ def test_tolerance_steps_stay_in_the_scene_format_range():
 def test_a_flips_adaptive_and_uniform_and_plus_minus_step_the_level_in_uniform_mode():
     scene = load(SCENE_2D)
     tolerance, level = scene.settings.tolerance_px, scene.settings.uniform_level
-    assert scene.settings.tessellation == "adaptive" and scene.settings.fixed_level is None
+    assert scene.settings.tessellation == "adaptive" and scene.settings.uniform_level_in_use is None
     assert display.toggle_tessellation(scene) == f"uniform tessellation, level {level}"
-    assert scene.settings.fixed_level == level
+    assert scene.settings.uniform_level_in_use == level
     display.refine(scene, finer=True)
     assert (scene.settings.uniform_level, scene.settings.tolerance_px) == (2 * level, tolerance)
     for _ in range(10):
@@ -296,5 +296,5 @@ def test_a_flips_adaptive_and_uniform_and_plus_minus_step_the_level_in_uniform_m
         display.refine(scene, finer=False)
     assert scene.settings.uniform_level == display.LEVEL_RANGE[0] == 1
     assert display.toggle_tessellation(scene) == f"adaptive tessellation, {tolerance:g} px"
-    assert (scene.settings.fixed_level, scene.settings.tolerance_px) == (None, tolerance)
+    assert (scene.settings.uniform_level_in_use, scene.settings.tolerance_px) == (None, tolerance)
     assert "settings" not in scene.to_json()

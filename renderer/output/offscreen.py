@@ -49,7 +49,7 @@ def get_context(backend: str | None = None):
 @dataclass(frozen=True)
 class RenderInfo:
     """What a render did: size, samples actually used, pipeline, tiles, time, and what was drawn
-    (:class:`~renderer.pipelines.base.DrawStats` of one tile; every tile draws the whole scene)."""
+    (:class:`~renderer.pipelines.counters.DrawStats` of one tile; every tile draws the whole scene)."""
 
     width: int
     height: int

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from curvepatch.renderer.scene.overlays import to_3d
+
 #: Space between an object's screen box and its caption's top, in units of the text size.
 GAP_EM = 0.45
 #: Transparent margin around the rasterized text (pixels), so anti-aliased edges are never cut.
@@ -78,3 +80,17 @@ def place(label, world_points: np.ndarray, camera, image_size: tuple[int, int], 
     x = int(math.floor(centre - mask.shape[1] / 2.0 + 0.5))
     y = int(math.floor(bottom + GAP_EM * label.size - PAD + 0.5))
     return Caption(mask, x, y, label.color_on(background))
+
+
+def caption_points(obj, overlays) -> np.ndarray:
+    """World points ``(N, 3)`` a caption goes under: the object's sample points and every line its
+    :class:`~renderer.scene.overlays.Overlays` draw (combs, tangents, constructions), so the caption
+    clears all of it."""
+    lines = [obj.transform.apply(to_3d(line)) for group in (overlays.below, overlays.above) for line_set in group
+             for line in line_set.polylines]
+    return np.concatenate([obj.sample_points(), *lines])
+
+
+def boxes_overlap(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
+    """Whether two pixel boxes ``(x, y, w, h)`` share a pixel."""
+    return a[0] < b[0] + b[2] and b[0] < a[0] + a[2] and a[1] < b[1] + b[3] and b[1] < a[1] + a[3]

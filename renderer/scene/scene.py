@@ -50,7 +50,7 @@ from curvepatch.renderer.scene.styles import (AUTO_COLORS, DEFAULT_LIGHTS, PAPER
 FORMAT_VERSION = 1
 
 PIPELINES = ("tessellation", "compute", "cpu")
-#: ``settings.tessellation``: levels from the pixel tolerance, or one fixed level everywhere.
+#: ``settings.tessellation``: levels from the pixel tolerance, or one uniform level everywhere.
 TESSELLATION_MODES = ("adaptive", "uniform")
 #: Largest ``settings.uniform_level`` (segments per curve piece or patch edge).
 MAX_UNIFORM_LEVEL = 256
@@ -334,7 +334,7 @@ class RenderSettings:
     patch edge ``uniform_level`` segments, whatever its size on screen (the
     same counts in every pipeline; levels above the driver's cap split into
     ``S`` sub-domains that share the count exactly, see
-    :func:`renderer.gpu.levels.fixed_split`).
+    :func:`renderer.gpu.levels.uniform_starts`).
     """
 
     width: int = 1280
@@ -348,7 +348,7 @@ class RenderSettings:
     KEYS = ("width", "height", "samples", "pipeline", "tolerance_px", "tessellation", "uniform_level")
 
     @property
-    def fixed_level(self) -> int | None:
+    def uniform_level_in_use(self) -> int | None:
         """``uniform_level`` in uniform mode, ``None`` in adaptive mode."""
         return self.uniform_level if self.tessellation == "uniform" else None
 
