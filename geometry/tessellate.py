@@ -36,6 +36,17 @@ Counts: ``2 M_uv hu hv <= M_uv (hu^2 + hv^2)`` gives
 A single edge curve (degree ``n``) needs ``ceil(sqrt(M / (8 tol)))``
 segments (Wang's formula, ``M`` its second-derivative bound; see
 :mod:`geometry.flatten`, whose curve bound is the one-variable case of this).
+
+Levels for the GPU's control stages (``shaders/lib/tess_levels.glsl``) use
+the same bounds on the control net as given (no halving, ``levels=0``), per
+curve piece, patch interior and patch edge: :func:`net_segment_counts` is
+their CPU mirror, for planning draws and checking the GPU. In screen space
+each control point is projected to pixels and the net becomes rational
+with weights ``w * clip_w`` (perspective), so the rational bound applies
+there with the tolerance in pixels (:func:`level_nets`). The pieces of the
+bound are public so that other bounds can be built from them
+(:func:`hull_bounds`, :func:`quotient_rule_bounds`,
+:func:`curve_numerator`, :func:`inner_numerators`).
 """
 
 from __future__ import annotations
@@ -61,15 +72,19 @@ RATIONAL_BOUND_LEVELS = 3
 
 
 def edge_coefficients(homogeneous: np.ndarray, edge: str) -> np.ndarray:
-    """Homogeneous control points of one patch edge, in the patch's own parameter direction."""
+    """Homogeneous control points of one patch edge, in the patch's own parameter direction.
+
+    ``homogeneous``: one net ``(m + 1, n + 1, c)`` or stacked nets ``(..., m + 1, n + 1, c)``; the edge keeps
+    the leading axes.
+    """
     if edge == "u0":
-        return homogeneous[0]
+        return homogeneous[..., 0, :, :]
     if edge == "u1":
-        return homogeneous[-1]
+        return homogeneous[..., -1, :, :]
     if edge == "v0":
-        return homogeneous[:, 0]
+        return homogeneous[..., :, 0, :]
     if edge == "v1":
-        return homogeneous[:, -1]
+        return homogeneous[..., :, -1, :]
     raise GeometryError(f"edge: expected one of {EDGES}, got {edge!r}")
 
 
@@ -81,37 +96,46 @@ def _max_norm(differences: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("...c,...c->...", differences, differences)).reshape(count, -1).max(axis=1)
 
 
-def _max_abs(differences: np.ndarray) -> np.ndarray:
-    count = differences.shape[0]
-    if differences.size == 0:
-        return np.zeros(count)
-    return np.abs(differences).reshape(count, -1).max(axis=1)
+def hull_bounds(nets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Convex-hull bounds of the first and second partial derivatives of stacked Bezier nets.
 
-
-def _net_bounds(nets: np.ndarray, rational: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Difference bounds ``(M_uu, M_uv, M_vv)`` of stacked homogeneous nets ``(N, m + 1, n + 1, c)``."""
+    ``nets``: ``(N, m + 1, n + 1, c)`` coefficients (points, homogeneous
+    rows, or weights with ``c = 1``); a curve is a net with ``n = 0``.
+    Returns ``first (N, 2)`` = ``(m max |D_u q|, n max |D_v q|)`` and
+    ``second (N, 3)`` = ``(m (m - 1) max |D_u^2 q|, m n max |D_u D_v q|,
+    n (n - 1) max |D_v^2 q|)`` (Euclidean norms of the forward differences,
+    0 where a net is too small for one). A derivative of a Bezier function
+    is the Bezier function of its scaled differences, so by the convex hull
+    each entry bounds that derivative over the whole parameter square.
+    """
     m, n = nets.shape[1] - 1, nets.shape[2] - 1
-    w = nets[..., -1]
-    points = nets[..., :-1] / w[..., None]
-    if not rational:
-        return (
-            m * (m - 1) * _max_norm(np.diff(points, 2, axis=1)),
-            m * n * _max_norm(np.diff(np.diff(points, axis=1), axis=2)),
-            n * (n - 1) * _max_norm(np.diff(points, 2, axis=2)),
-        )
-    flat = points.reshape(points.shape[0], -1, points.shape[-1])
-    centre = 0.5 * (flat.min(axis=1) + flat.max(axis=1))
-    radius = np.linalg.norm(flat - centre[:, None], axis=2).max(axis=1)
-    a = w[..., None] * (points - centre[:, None, None])
-    w_min = w.reshape(w.shape[0], -1).min(axis=1)
-    a_u, a_v = m * _max_norm(np.diff(a, axis=1)), n * _max_norm(np.diff(a, axis=2))
-    w_u, w_v = m * _max_abs(np.diff(w, axis=1)), n * _max_abs(np.diff(w, axis=2))
-    a_uu = m * (m - 1) * _max_norm(np.diff(a, 2, axis=1))
-    a_vv = n * (n - 1) * _max_norm(np.diff(a, 2, axis=2))
-    a_uv = m * n * _max_norm(np.diff(np.diff(a, axis=1), axis=2))
-    w_uu = m * (m - 1) * _max_abs(np.diff(w, 2, axis=1))
-    w_vv = n * (n - 1) * _max_abs(np.diff(w, 2, axis=2))
-    w_uv = m * n * _max_abs(np.diff(np.diff(w, axis=1), axis=2))
+    first = np.stack([m * _max_norm(np.diff(nets, axis=1)), n * _max_norm(np.diff(nets, axis=2))], axis=1)
+    second = np.stack(
+        [
+            m * (m - 1) * _max_norm(np.diff(nets, 2, axis=1)),
+            m * n * _max_norm(np.diff(np.diff(nets, axis=1), axis=2)),
+            n * (n - 1) * _max_norm(np.diff(nets, 2, axis=2)),
+        ],
+        axis=1,
+    )
+    return first, second
+
+
+def quotient_rule_bounds(first_a, second_a, first_w, second_w, radius, w_min) -> tuple:
+    """``(M_uu, M_uv, M_vv)`` of a rational ``S = C + A / w`` from bounds on ``A``, ``w`` and their derivatives.
+
+    ``first_*`` ``(..., 2)`` bound the ``u``, ``v`` derivatives of ``A`` and
+    ``w``, ``second_*`` ``(..., 3)`` the ``uu``, ``uv``, ``vv`` ones (as
+    :func:`hull_bounds` gives them), ``radius >= max |S - C|`` and
+    ``0 < w_min <= min w``; arrays broadcast. The quotient rule of the
+    module notes: ``G_u = (|A_u| + |w_u| R) / w_min`` bounds ``|S_u|``, then
+    ``M_uu = (|A_uu| + 2 |w_u| G_u + |w_uu| R) / w_min`` and
+    ``M_uv = (|A_uv| + |w_u| G_v + |w_v| G_u + |w_uv| R) / w_min``.
+    """
+    a_u, a_v = first_a[..., 0], first_a[..., 1]
+    w_u, w_v = first_w[..., 0], first_w[..., 1]
+    a_uu, a_uv, a_vv = second_a[..., 0], second_a[..., 1], second_a[..., 2]
+    w_uu, w_uv, w_vv = second_w[..., 0], second_w[..., 1], second_w[..., 2]
     g_u = (a_u + w_u * radius) / w_min
     g_v = (a_v + w_v * radius) / w_min
     return (
@@ -119,6 +143,42 @@ def _net_bounds(nets: np.ndarray, rational: bool) -> tuple[np.ndarray, np.ndarra
         (a_uv + w_u * g_v + w_v * g_u + w_uv * radius) / w_min,
         (a_vv + 2.0 * w_v * g_v + w_vv * radius) / w_min,
     )
+
+
+def net_second_derivative_bounds(nets: np.ndarray, rational: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(M_uu, M_uv, M_vv)``, each ``(N,)``, of stacked homogeneous nets ``(N, m + 1, n + 1, c)`` taken whole.
+
+    Rows are ``(w P, w)``. Polynomial (``rational`` false): Wang's bound in
+    two variables, :func:`hull_bounds` of the points. Rational: the
+    quotient-rule bound (:func:`quotient_rule_bounds`) with ``C`` the
+    centre of each net's point box, ``A = w (P - C)``, ``R`` the largest
+    ``|P - C|`` and ``w_min`` the smallest weight (a lower bound of ``w``
+    where all weights are > 0). What ``second_derivative_bounds`` of
+    ``lib/tess_levels.glsl`` computes.
+    """
+    w = nets[..., -1]
+    points = nets[..., :-1] / w[..., None]
+    if not rational:
+        return tuple(hull_bounds(points)[1].T)
+    flat = points.reshape(points.shape[0], -1, points.shape[-1])
+    centre = 0.5 * (flat.min(axis=1) + flat.max(axis=1))
+    radius = np.linalg.norm(flat - centre[:, None], axis=2).max(axis=1)
+    a = w[..., None] * (points - centre[:, None, None])
+    w_min = w.reshape(w.shape[0], -1).min(axis=1)
+    first_a, second_a = hull_bounds(a)
+    first_w, second_w = hull_bounds(w[..., None])
+    return quotient_rule_bounds(first_a, second_a, first_w, second_w, radius, w_min)
+
+
+def curve_numerator(m_uu):
+    """``M / 8``: a curve with ``|C''| <= M`` needs ``ceil(sqrt(M / (8 tol)))`` uniform segments (Wang's formula)."""
+    return m_uu / 8.0
+
+
+def inner_numerators(m_uu, m_uv, m_vv) -> tuple:
+    """``((M_uu + M_uv) / 4, (M_vv + M_uv) / 4)``: a patch's grid needs ``ceil(sqrt(first / tol))`` segments
+    along ``u`` and likewise along ``v`` (see the module notes)."""
+    return (m_uu + m_uv) / 4.0, (m_vv + m_uv) / 4.0
 
 
 def second_derivative_bounds(
@@ -141,7 +201,7 @@ def second_derivative_bounds(
     for _ in range(levels):
         nets = np.concatenate(split_nets(nets, 1, 0.5))
         nets = np.concatenate(split_nets(nets, 2, 0.5))
-    m_uu, m_uv, m_vv = _net_bounds(nets, rational)
+    m_uu, m_uv, m_vv = net_second_derivative_bounds(nets, rational)
     scale = 4.0**levels
     return float(m_uu.max()) * scale, float(m_uv.max()) * scale, float(m_vv.max()) * scale
 
@@ -183,8 +243,7 @@ def patch_count_numerators(patch) -> tuple[float, float]:
     """``((M_uu + M_uv) / 4, (M_vv + M_uv) / 4)``: ``nu = ceil(sqrt(first / tol))``, likewise ``nv``, for any
     tolerance (the bounds do not depend on it, so a caller that re-plans at many tolerances keeps these)."""
     patch = _as_patch(patch)
-    m_uu, m_uv, m_vv = second_derivative_bounds(patch.homogeneous(), patch.is_rational)
-    return (m_uu + m_uv) / 4.0, (m_vv + m_uv) / 4.0
+    return inner_numerators(*second_derivative_bounds(patch.homogeneous(), patch.is_rational))
 
 
 def counts_from_numerators(numerators, tolerance: float) -> np.ndarray:
@@ -270,3 +329,158 @@ def grid_triangles(nu: int, nv: int) -> np.ndarray:
     first = np.stack([a, b, b + 1], axis=1)
     second = np.stack([a, b + 1, a + 1], axis=1)
     return np.stack([first, second], axis=1).reshape(-1, 3)
+
+
+def homogeneous_net(item) -> np.ndarray:
+    """The ``(m + 1, n + 1, 4)`` homogeneous rows ``(w x, w y, w z, w)`` of a Bezier curve (``n = 0``) or patch.
+
+    Coordinates beyond the item's dimension are 0 (2D data has ``z = 0``),
+    as the GPU stores control points (``shaders/lib/buffers.glsl``).
+    """
+    homogeneous = item.homogeneous()
+    if homogeneous.ndim == 2:
+        homogeneous = homogeneous[:, None, :]
+    dimension = homogeneous.shape[-1] - 1
+    if dimension > 3:
+        raise GeometryError(f"{type(item).__name__}: levels need at most 3D control points, got {dimension}D")
+    net = np.zeros(homogeneous.shape[:2] + (4,))
+    net[..., :dimension] = homogeneous[..., :dimension]
+    net[..., 3] = homogeneous[..., -1]
+    return net
+
+
+def _projection(projection, viewport) -> tuple[np.ndarray, np.ndarray]:
+    if viewport is None:
+        raise GeometryError("viewport: screen-space levels need the viewport size (width, height) in pixels")
+    matrix = np.asarray(projection, dtype=np.float64)
+    if matrix.shape != (4, 4):
+        raise GeometryError(f"projection: expected a 4x4 matrix (projection @ view @ model), got {matrix.shape}")
+    size = np.asarray(viewport, dtype=np.float64)
+    if size.shape != (2,) or not np.all(size > 0):
+        raise GeometryError(f"viewport: expected (width, height) in pixels, both > 0, got {viewport!r}")
+    return matrix, size
+
+
+def level_nets(nets: np.ndarray, projection=None, viewport=None) -> tuple[np.ndarray, np.ndarray]:
+    """The nets the level bound is taken on, and which of them have one: ``(nets', bounded (N,))``.
+
+    ``nets``: homogeneous ``(N, m + 1, n + 1, 4)``. Without ``projection``
+    the nets themselves (object space). With the 4x4 ``projection @ view @
+    model`` matrix and ``viewport`` ``(width, height)``: each control point
+    ``P`` (weight ``w``) becomes its pixel position with weight ``w *
+    clip_w``, as rows ``(w' x_px, w' y_px, 0, w')``. A net has no bound
+    (``bounded`` false; its rows are then arbitrary) where a weight is
+    ``<= 0`` (the quotient rule needs ``w > 0``) or, in screen space, a
+    control point is at or behind the eye, ``clip_w <= 1e-6 max(1,
+    |clip_xyz|)``. ``level_net_homogeneous`` of ``lib/tess_uniforms.glsl``.
+    """
+    nets = np.asarray(nets, dtype=np.float64)
+    w = nets[..., 3]
+    bounded = np.all(w > 0, axis=(1, 2))
+    if projection is None:
+        return nets, bounded
+    matrix, size = _projection(projection, viewport)
+    safe_w = np.where(w > 0, w, 1.0)
+    xyz1 = np.concatenate([nets[..., :3] / safe_w[..., None], np.ones(w.shape + (1,))], axis=-1)
+    clip = xyz1 @ matrix.T
+    visible = clip[..., 3] > 1e-6 * np.maximum(1.0, np.linalg.norm(clip[..., :3], axis=-1))
+    bounded &= np.all(visible, axis=(1, 2))
+    clip_w = np.where(visible, clip[..., 3], 1.0)
+    weight = safe_w * clip_w
+    pixels = (clip[..., :2] / clip_w[..., None] * 0.5 + 0.5) * size
+    screen = np.concatenate([pixels * weight[..., None], np.zeros(weight.shape + (1,)), weight[..., None]], axis=-1)
+    return screen, bounded
+
+
+def _net_numerators(nets: np.ndarray, rational: bool, patches: bool) -> np.ndarray:
+    """Count numerators ``(N, 1)`` of curve nets or ``(N, 6)`` of patch nets (inner u, v, edges in EDGES order)."""
+    m_uu, m_uv, m_vv = net_second_derivative_bounds(nets, rational)
+    if not patches:
+        return curve_numerator(m_uu)[:, None]
+    edges = [
+        curve_numerator(net_second_derivative_bounds(edge_coefficients(nets, edge)[:, :, None, :], rational)[0])
+        for edge in EDGES
+    ]
+    return np.stack([*inner_numerators(m_uu, m_uv, m_vv), *edges], axis=1)
+
+
+def net_segment_counts(nets, tolerance: float, patches: bool, projection=None, viewport=None,
+                       rational=None) -> np.ndarray:
+    """The segment counts the GPU's control stages compute from each net, real-valued: ``sqrt(numerator / tol)``.
+
+    The CPU mirror of ``shaders/lib/tess_levels.glsl`` with
+    ``lib/curve_levels.glsl`` and ``tess/patch.tesc``: the GPU's level
+    before sub-domain splits and caps is ``max(1, ceil(count))``
+    (:func:`whole_counts`). ``nets``: homogeneous ``(N, m + 1, n + 1, 4)``
+    (:func:`homogeneous_net`; curves have ``n = 0``). Object space
+    (``tolerance`` in model units) without ``projection``; with the 4x4
+    ``projection @ view @ model`` and ``viewport`` (pixels) the counts of
+    :func:`level_nets`' screen nets, ``tolerance`` in pixels. ``rational``:
+    per-net flags ``(N,)`` (or one bool) as the GPU's primitive table holds
+    them, by default whether a weight differs from 1; screen nets are
+    always rational.
+
+    Returns ``(N,)`` for curves (Wang's ``sqrt(M_uu / (8 tol))``), ``(N, 6)``
+    for patches: the inner counts along ``u`` and ``v``
+    (:func:`inner_numerators`), then each edge curve's own count in
+    :data:`EDGES` order (``gl_TessLevelOuter`` order). NaN where
+    :func:`level_nets` finds no bound (the GPU takes its cap there).
+    """
+    tolerance = positive_scalar(tolerance, "tolerance")
+    nets = np.asarray(nets, dtype=np.float64)
+    if nets.ndim != 4 or nets.shape[-1] != 4:
+        raise GeometryError(f"nets: expected homogeneous nets of shape (N, m + 1, n + 1, 4), got {nets.shape}")
+    count = nets.shape[0]
+    if rational is None:
+        rational = np.any(nets[..., 3] != 1.0, axis=(1, 2))
+    rational = np.broadcast_to(np.asarray(rational, dtype=bool), (count,))
+    level, bounded = level_nets(nets, projection, viewport)
+    if projection is not None:
+        rational = np.ones(count, dtype=bool)
+    numerators = np.full((count, 6 if patches else 1), np.nan)
+    for flag in (False, True):
+        rows = np.nonzero(bounded & (rational == flag))[0]
+        if rows.size:
+            numerators[rows] = _net_numerators(level[rows], flag, patches)
+    counts = np.sqrt(numerators / tolerance)
+    return counts if patches else counts[:, 0]
+
+
+def whole_counts(counts) -> np.ndarray:
+    """``max(1, ceil(count))`` as integers: the GPU's ``segment_count`` of real counts (NaN is an error here)."""
+    counts = np.asarray(counts, dtype=np.float64)
+    if not np.all(np.isfinite(counts)):
+        raise GeometryError("counts: a net has no level bound (NaN); see level_nets")
+    return np.maximum(1.0, np.ceil(counts)).astype(np.int64)
+
+
+def _item_counts(item, tolerance, patches: bool, projection, viewport) -> np.ndarray:
+    tolerance = positive_scalar(tolerance, "tolerance")
+    counts = net_segment_counts(homogeneous_net(item)[None], tolerance, patches, projection, viewport,
+                                rational=item.is_rational)[0]
+    if np.isnan(counts).any():
+        if item.is_rational and np.any(item.weights <= 0):
+            raise GeometryError("weights: a weight <= 0 has no quotient-rule level bound; give positive weights")
+        raise GeometryError("projection: a control point is at or behind the eye; screen-space levels need w > 0")
+    return whole_counts(counts)
+
+
+def net_curve_count(segment, tolerance: float, projection=None, viewport=None) -> int:
+    """The GPU control stage's segment count of one Bezier curve piece (:func:`net_segment_counts`, rounded up).
+
+    ``projection``: the 4x4 ``projection @ view @ model`` matrix and
+    ``viewport`` ``(width, height)``; then ``tolerance`` is in pixels.
+    """
+    if not isinstance(segment, BezierCurve):
+        raise GeometryError(f"segment: expected a BezierCurve, got {type(segment).__name__}; use its to_bezier() pieces")
+    return int(_item_counts(segment, tolerance, False, projection, viewport))
+
+
+def net_patch_counts(patch, tolerance: float, projection=None, viewport=None) -> tuple[np.ndarray, np.ndarray]:
+    """``inner (2,)`` and ``outer (4,)`` GPU segment counts of one Bezier patch (outer in :data:`EDGES` order).
+
+    :func:`net_segment_counts` rounded up; ``projection`` and ``viewport``
+    as for :func:`net_curve_count`.
+    """
+    counts = _item_counts(_as_patch(patch), tolerance, True, projection, viewport)
+    return counts[:2], counts[2:]

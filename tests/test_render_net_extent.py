@@ -1,6 +1,7 @@
 """The object-level screen-count bound (:class:`renderer.pipelines.control_buffers.NetExtent`) that lets the
 tessellation pipeline skip the per-net bound: it must never be below the per-net counts the GPU's control
-stage computes (:func:`screen_counts`), and it must be tight enough to be taken on real scenes."""
+stage computes (:func:`geometry.tessellate.net_segment_counts`), and it must be tight enough to be taken on real
+scenes."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from curvepatch.renderer.scene.camera import Camera
-from curvepatch.renderer.pipelines.control_buffers import NetExtent, screen_counts
+from curvepatch.geometry.tessellate import net_segment_counts
+from curvepatch.renderer.pipelines.control_buffers import NetExtent
 
 VIEWPORT = (800, 600)
 
@@ -48,7 +50,8 @@ def test_the_extent_bound_is_at_least_every_nets_screen_count(seed, kind, ration
     extent = NetExtent.of(groups, patches)
     tolerance = float(rng.uniform(0.1, 2.0))
     bound = extent.count_bound(mvp, VIEWPORT, tolerance)
-    exact = np.concatenate([screen_counts(nets, mvp, VIEWPORT, tolerance, patches) for nets in groups])
+    exact = np.concatenate([net_segment_counts(nets, tolerance, patches, mvp, VIEWPORT).reshape(len(nets), -1)
+                            for nets in groups])
     if bound is None:  # only when a corner of the control-point box is at or behind the eye
         corners = np.array(np.meshgrid(*extent.box.T)).reshape(3, -1).T
         assert (np.concatenate([corners, np.ones((8, 1))], axis=1) @ mvp[3]).min() < 1e-3 * distance
