@@ -188,14 +188,12 @@ def _frame_row(ctx: BenchContext, values: dict, scene, side, samples: int, pipel
 
 def _teapot_scene(copies: int = 1):
     """``copies`` teapots on a square grid in the xy plane (z up), each a patch_set object."""
-    from curvepatch.renderer.scene.builtin import patch_file_scene
+    from curvepatch.renderer.scene.builtin import tea_set_scene
 
-    from .surfaces import teapot_path
-
-    scene = patch_file_scene(teapot_path())
+    scene = tea_set_scene("teapot")
     if copies == 1:
         return scene
-    spec = {"type": "patch_set", "path": str(teapot_path()), "style": {"color": "porcelain"}}
+    spec = {"type": "patch_set", "model": "teapot", "style": {"color": "porcelain"}}
     per_row = int(np.ceil(np.sqrt(copies)))
     scene.objects.clear()
     for k in range(copies):

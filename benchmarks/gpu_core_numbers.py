@@ -31,8 +31,6 @@ from pathlib import Path
 
 import numpy as np
 
-TEAPOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt"
-
 _DESCENDING_LOOP = """#version 430
 layout(local_size_x = 1) in;
 layout(std430, binding = 0) buffer Out { float o[]; };
@@ -100,7 +98,7 @@ def main(argv: list[str] | None = None) -> None:
 
         shaders.SHADER_ROOT = args.shader_root.resolve()
 
-    from curvepatch.geometry import BezierCurve, PatchSet
+    from curvepatch.geometry import BezierCurve, tea_set_path, teapot as built_in_teapot
     from curvepatch.geometry.patch import BezierPatch
     from curvepatch.renderer.gpu.consistency import run_checks
     from curvepatch.renderer.gpu.context import create_context, gl_info
@@ -145,7 +143,7 @@ def main(argv: list[str] | None = None) -> None:
 
     print("\n3. consistency: worst row per precision and quantity (units of eps32 * scale)")
     for precision in ("float32", "float64"):
-        rows = run_checks(ctx, precision, TEAPOT if TEAPOT.is_file() else None)
+        rows = run_checks(ctx, precision, tea_set_path("teapot"))
         for quantity in ("position", "derivative"):
             chosen = [r for r in rows if r.quantity.startswith(quantity)]
             worst = max(chosen, key=lambda r: r.units)
@@ -162,12 +160,11 @@ def main(argv: list[str] | None = None) -> None:
     ev.evaluate_curves(curves[:10], t)
     print(f"   100,000 cubic curves x 16 parameters (compute, packing included): "
           f"{_wall_and_cpu(lambda: ev.evaluate_curves(curves, t))}")
-    if TEAPOT.is_file():
-        teapot = PatchSet.load(TEAPOT)
-        ev.tessellate_patches(teapot, 2)
-        for level in (32, 256):
-            print(f"   teapot capture at {level} segments per edge (S = {-(-level // ev.level_cap)}): "
-                  f"{_wall_and_cpu(lambda: ev.tessellate_patches(teapot, level))}")
+    teapot = built_in_teapot()
+    ev.tessellate_patches(teapot, 2)
+    for level in (32, 256):
+        print(f"   teapot capture at {level} segments per edge (S = {-(-level // ev.level_cap)}): "
+              f"{_wall_and_cpu(lambda: ev.tessellate_patches(teapot, level))}")
 
     print("\n5. tessellator edge coordinates and shared teapot edges")
     levels_ok = []
@@ -179,26 +176,25 @@ def main(argv: list[str] | None = None) -> None:
         levels_ok.append(all(np.array_equal(sides[0], s) for s in sides) and exact
                          and np.array_equal(np.sort(complement), sides[0]))
     print(f"   levels 1..{ev.level_cap}: equal on all edges and exact complements: {all(levels_ok)}")
-    if TEAPOT.is_file():
-        capture = ev.tessellate_patches(teapot, tolerance=0.002)
-        seams = [s for s in teapot.shared_edges() if s.gap == 0.0]
-        vertices = differing = equal_normals = 0
-        worst_other = 0.0
-        for shared in seams:
-            mine = _edge_vertices(capture, shared.patch_a, shared.edge_a)
-            theirs = _edge_vertices(capture, shared.patch_b, shared.edge_b)
-            vertices += len(mine)
-            differing += len(mine.keys() ^ theirs.keys())
-            common = [key for key in mine if key in theirs and mine[key][1]]  # corners left out
-            a = np.array([mine[key][0] for key in common])
-            b = np.array([theirs[key][0] for key in common])
-            if np.array_equal(a, b) or np.array_equal(a, -b):
-                equal_normals += 1
-            else:
-                worst_other = max(worst_other, float(np.linalg.norm(np.cross(a, b), axis=1).max()))
-        print(f"   tolerance 0.002 (S = {capture.subdivisions}): {differing} of {vertices} vertices on {len(seams)} "
-              f"shared edges differ in a bit; normals bitwise equal up to orientation on {equal_normals} of them, "
-              f"the others within {worst_other:.2g} rad")
+    capture = ev.tessellate_patches(teapot, tolerance=0.002)
+    seams = [s for s in teapot.shared_edges() if s.gap == 0.0]
+    vertices = differing = equal_normals = 0
+    worst_other = 0.0
+    for shared in seams:
+        mine = _edge_vertices(capture, shared.patch_a, shared.edge_a)
+        theirs = _edge_vertices(capture, shared.patch_b, shared.edge_b)
+        vertices += len(mine)
+        differing += len(mine.keys() ^ theirs.keys())
+        common = [key for key in mine if key in theirs and mine[key][1]]  # corners left out
+        a = np.array([mine[key][0] for key in common])
+        b = np.array([theirs[key][0] for key in common])
+        if np.array_equal(a, b) or np.array_equal(a, -b):
+            equal_normals += 1
+        else:
+            worst_other = max(worst_other, float(np.linalg.norm(np.cross(a, b), axis=1).max()))
+    print(f"   tolerance 0.002 (S = {capture.subdivisions}): {differing} of {vertices} vertices on {len(seams)} "
+          f"shared edges differ in a bit; normals bitwise equal up to orientation on {equal_normals} of them, "
+          f"the others within {worst_other:.2g} rad")
 
 
 def _edge_vertices(capture, k: int, edge: str) -> dict:

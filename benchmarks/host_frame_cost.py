@@ -23,8 +23,6 @@ sub-domain decision through the per-net bound instead of
 :class:`renderer.pipelines.control_buffers.NetExtent`'s, for comparison.
 
     .venv/bin/python -m curvepatch.benchmarks.host_frame_cost [--frames 5] [--size 800x600]
-
-Needs the Utah teapot (``benchmarks.surfaces.teapot_path``: ``CURVEPATCH_TEAPOT`` or ``../shared/data``).
 """
 
 from __future__ import annotations
@@ -53,9 +51,7 @@ def _patch_scene(directory: Path, copies: int = 32):
     from curvepatch import geometry
     from curvepatch.renderer.scene.builtin import patch_file_scene
 
-    from .surfaces import teapot_path
-
-    teapot = geometry.PatchSet.load(teapot_path())
+    teapot = geometry.teapot()
     per_row = int(np.ceil(np.sqrt(copies)))
     patches = []
     for k in range(copies):

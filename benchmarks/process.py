@@ -16,7 +16,6 @@ import numpy as np
 
 from .harness import BenchContext, Section, TableRow, sized, workload
 from .report import format_seconds
-from .surfaces import teapot_path
 
 #: Bytes of the teapot's control points as the tessellation pipeline needs them: 32 patches x 16 x vec3 float32.
 TEAPOT_CONTROL_POINT_BYTES = 32 * 16 * 3 * 4
@@ -96,12 +95,12 @@ def _run_render_process(
 @workload("memory", 8, "Memory: GPU upload for the teapot, peak RSS of curvepatch render")
 def memory(ctx: BenchContext) -> Section:
     from curvepatch.renderer.output.offscreen import render
-    from curvepatch.renderer.scene.builtin import patch_file_scene
+    from curvepatch.renderer.scene.builtin import tea_set_scene
     from curvepatch.renderer.scene.scene import PIPELINES
 
     section = Section("memory", "Memory: GPU upload for the teapot, peak RSS of curvepatch render")
     side = sized(ctx, 256, 1024)
-    scene = patch_file_scene(teapot_path())
+    scene = tea_set_scene("teapot")
     for pipeline in PIPELINES:
         render(scene, side, side, 1, pipeline)  # context, programs and caches exist before counting
         counter = UploadCounter()

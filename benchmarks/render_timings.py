@@ -28,11 +28,9 @@ SCENES = ("demo", "curves", "hair", "teapot")
 
 
 def _scene(name: str):
-    from curvepatch.renderer.scene.builtin import load_example, patch_file_scene
+    from curvepatch.renderer.scene.builtin import load_example, tea_set_scene
 
-    from .surfaces import teapot_path
-
-    return patch_file_scene(teapot_path()) if name == "teapot" else load_example(name)
+    return tea_set_scene("teapot") if name == "teapot" else load_example(name)
 
 
 def _measure(scene_name: str, pipeline: str, width: int, height: int, samples: int, repeats: int) -> dict:

@@ -2,42 +2,15 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 
 from .harness import BenchContext, Peer, Section, compare, sized, workload
 
-#: Environment variable naming the teapot file, for runs outside the repository layout.
-TEAPOT_ENV = "CURVEPATCH_TEAPOT"
-
-
-def teapot_path() -> Path:
-    """The Utah teapot (classic text layout), kept in shared/ beside the repository, not in the package.
-
-    ``$CURVEPATCH_TEAPOT`` if set, else ``shared/data/teapot.txt`` beside or
-    inside the working directory, else beside or inside this source tree.
-    """
-    if os.environ.get(TEAPOT_ENV):
-        return Path(os.environ[TEAPOT_ENV])
-    relative = Path("shared") / "data" / "teapot.txt"
-    source_root = Path(__file__).resolve().parents[1]
-    candidates = [Path.cwd().parent / relative, Path.cwd() / relative, source_root.parent / relative,
-                  source_root / relative]
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate
-    raise FileNotFoundError(
-        f"teapot.txt not found (looked at {', '.join(map(str, candidates))}); set {TEAPOT_ENV} to its path"
-    )
-
-
 def teapot_nets() -> np.ndarray:
-    """The teapot's 32 bicubic control nets, ``(32, 4, 4, 3)``, read with ``PatchSet.load``."""
-    from curvepatch.geometry import PatchSet
+    """The built-in Utah teapot's 32 bicubic control nets, ``(32, 4, 4, 3)``."""
+    from curvepatch.geometry import teapot
 
-    return np.stack([patch.control_net for patch in PatchSet.load(teapot_path()).patches])
+    return np.stack([patch.control_net for patch in teapot().patches])
 
 #: A clamped cubic knot vector on [0, 1]: one B-spline span is one Bezier patch.
 _BEZIER_KNOTS = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0])

@@ -1,7 +1,6 @@
 """Surface tessellation figures for docs/surfaces.md: mesh sizes, measured chordal error, bound tightness, grid speed.
 
-Run: ``.venv/bin/python -m curvepatch.benchmarks.tessellation_table`` (the teapot rows need
-``../shared/data/teapot.txt`` next to the repository; they are left out without it).
+Run: ``.venv/bin/python -m curvepatch.benchmarks.tessellation_table`` (the teapot is the built-in one).
 Prints markdown tables:
 
 * adaptive tessellation per model and tolerance: segment counts after the
@@ -18,14 +17,12 @@ Prints markdown tables:
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
-from curvepatch.geometry import BezierPatch, PatchSet, demo_model, nurbs_sphere
+from curvepatch.geometry import BezierPatch, PatchSet, demo_model, nurbs_sphere, teapot
 from curvepatch.geometry.tessellate import second_derivative_bounds
 
-TEAPOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt"
 TOLERANCES = (1e-2, 1e-3)
 
 
@@ -60,8 +57,7 @@ def chordal_error(patches, counts, mesh, samples: int = 6) -> float:
 def models() -> dict[str, PatchSet]:
     """Each model as a PatchSet of Bezier patches (local uvs, which the error check needs)."""
     result = {}
-    if TEAPOT.is_file():
-        result["teapot (32 bicubic)"] = PatchSet.load(TEAPOT)
+    result["teapot (32 bicubic)"] = teapot()
     result["wave (16 bicubic)"] = demo_model("wave")
     result["sphere (8 rational)"] = demo_model("sphere").to_patchset()
     result["torus (16 rational)"] = demo_model("torus").to_patchset()
@@ -91,8 +87,7 @@ def tessellation_rows() -> list[str]:
 def bound_rows() -> list[str]:
     rows = ["| patch | bound M_uu / sampled | M_uv | M_vv |", "| --- | ---: | ---: | ---: |"]
     cases = {"sphere patch (rational, 3 levels)": nurbs_sphere().to_bezier()[0]}
-    if TEAPOT.is_file():
-        cases = {"teapot body patch 8 (1 level)": PatchSet.load(TEAPOT)[8], **cases}
+    cases = {"teapot body patch 8 (1 level)": teapot()[8], **cases}
     u, v = np.meshgrid(np.linspace(0, 1, 201), np.linspace(0, 1, 201), indexing="ij")
     for name, patch in cases.items():
         bounds = second_derivative_bounds(patch.homogeneous(), patch.is_rational)

@@ -41,15 +41,15 @@ import time
 
 
 def _scenes(names):
-    from curvepatch.renderer.scene.builtin import builtin_examples, load_example, patch_file_scene
+    from curvepatch.geometry import TEA_SET
+    from curvepatch.renderer.scene.builtin import builtin_examples, load_example, tea_set_scene
 
-    from .surfaces import teapot_path
-
-    available = [*builtin_examples(), "teapot"]
+    # "teapot" is the bare teapot scene (no patch boundaries), not the tea set's example scenes.
+    available = [*(name for name in builtin_examples() if name not in TEA_SET), "teapot"]
     for name in names or available:
         if name not in available:
             raise SystemExit(f"--scenes: unknown scene {name!r}; choose from {', '.join(available)}")
-        yield name, (lambda: patch_file_scene(teapot_path())) if name == "teapot" else (lambda n=name: load_example(n))
+        yield name, (lambda: tea_set_scene("teapot")) if name == "teapot" else (lambda n=name: load_example(n))
 
 
 def measure(make_scene, pipeline: str, width: int, height: int, frames: int):

@@ -138,7 +138,9 @@ def teapot(orient: str | None = "outward") -> PatchSet:
 
 
 def teacup(orient: str | None = "outward") -> PatchSet:
-    """Newell's teacup: 26 bicubic patches (cup and handle), z-up, radius about 0.98, z 0 .. 0.86.
+    """Newell's teacup on its saucer: 26 bicubic patches (cup and saucer 24, handle 2), z-up.
+
+    The saucer's radius is about 0.98, the rim's height about 0.86.
 
     ``orient``: see :func:`tea_set`.
     """

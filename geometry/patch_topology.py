@@ -134,7 +134,8 @@ def find_shared_edges(patches: tuple[BezierPatch, ...]) -> list[SharedEdge]:
     return shared
 
 
-def edge_continuity(patches: tuple[BezierPatch, ...], shared_edges: list[SharedEdge], samples: int) -> list[EdgeContinuity]:
+def edge_continuity(patches: tuple[BezierPatch, ...], shared_edges: list[SharedEdge],
+                    samples: int) -> list[EdgeContinuity]:
     """Per shared edge: max position gap (C0) and max angle between the two unit normals (G1, radians).
 
     The gap compares the two edge curves at ``samples`` matching parameters,

@@ -252,7 +252,7 @@ class PatchSet(Surfaces):
 
     # -- topology ------------------------------------------------------------------------------
     def shared_edges(self) -> list[SharedEdge]:
-        """Pairs of patch edges with coinciding corners (collapsed edges excluded); see :mod:`geometry.patch_topology`."""
+        """Pairs of patch edges with coinciding corners (collapsed edges excluded): :mod:`geometry.patch_topology`."""
         if self._shared is None:
             self._shared = find_shared_edges(self._patches)
         return list(self._shared)

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
+from curvepatch.geometry import tea_set_path
 from curvepatch.renderer.cli import main as cli
 from curvepatch.renderer.gpu import consistency
 from curvepatch.renderer.gpu.consistency import CheckRow, format_table, run_checks
 
-TEAPOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt"
+#: The packaged Utah teapot file, which run_checks reads.
+TEAPOT = tea_set_path("teapot")
 
 
 @pytest.mark.parametrize("precision", ["float32", "float64"])

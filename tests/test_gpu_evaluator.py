@@ -286,9 +286,7 @@ def test_teapot_normals_finite_unit_and_limit_at_degenerate_corners(ev32, ev64, 
 
 @pytest.fixture(scope="module")
 def teapot():
-    from pathlib import Path
-
-    return geometry.PatchSet.load(Path(__file__).resolve().parents[2] / "shared" / "data" / "teapot.txt")
+    return geometry.teapot()
 
 
 def test_nurbs_sphere_points_on_sphere_and_radial_normals(ev32):

@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from curvepatch.geometry import load_obj
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
-TEAPOT = ROOT.parent / "shared" / "data" / "teapot.txt"
 
 
 def _blocks(language: str) -> list[str]:
@@ -31,9 +32,8 @@ def test_ci_runs_the_readme_test_command_verbatim():
 
 
 def test_readme_python_example_runs_and_prints_what_it_claims(tmp_path, monkeypatch, gl_context):
-    assert TEAPOT.is_file(), f"the README example reads the teapot at {TEAPOT}"
     source = _blocks("python")[0]
-    source = source.replace('"../shared/data/teapot.txt"', repr(str(TEAPOT)))
+    assert "../" not in source, "the README example reads nothing outside the repository"
     source = source.replace('"examples/', '"' + str(ROOT / "examples") + "/")
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
@@ -44,5 +44,7 @@ def test_readme_python_example_runs_and_prints_what_it_claims(tmp_path, monkeypa
     np.testing.assert_allclose(namespace["q"].rotate(np.array([[1.0, 0.0, 0.0]])), [[0, 1, 0]], atol=1e-15)
     assert namespace["points"].shape == (1 + len(namespace["pieces"]), 64, 2)
     assert namespace["image"].shape == (600, 800, 4)
-    assert (tmp_path / "teapot.obj").stat().st_size > 0
+    exported = load_obj(tmp_path / "teapot.obj")  # the built-in teapot, outward, no unreferenced vertices
+    assert exported.triangle_count == namespace["mesh"].triangle_count and exported.signed_volume() > 0
+    assert np.unique(exported.triangles).size == exported.vertex_count
     assert (tmp_path / "gallery.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -11,12 +11,12 @@ import pytest
 from PIL import Image
 
 import curvepatch.renderer.output.offscreen
+from curvepatch.geometry import tea_set_path
 from curvepatch.renderer.cli.main import main
 
 from ._render_images import read_png
 
-ROOT = Path(__file__).resolve().parent.parent
-TEAPOT = ROOT.parent / "shared" / "data" / "teapot.txt"
+TEAPOT = tea_set_path("teapot")  # the packaged patch file
 FAST = ["--backend", "egl", "--width", "64", "--height", "40", "--samples", "1"]
 
 

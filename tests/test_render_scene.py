@@ -17,7 +17,7 @@ from curvepatch.renderer.output.animation import turntable_cameras
 from curvepatch.renderer.scene.scene import OBJECT_KINDS, Scene, SceneError
 
 ROOT = Path(__file__).resolve().parent.parent
-TEAPOT = ROOT.parent / "shared" / "data" / "teapot.txt"
+TEAPOT = geometry.tea_set_path("teapot")  # the packaged patch file
 
 #: One small valid object per kind (the scene format's vocabulary).
 KIND_EXAMPLES = {
@@ -34,7 +34,7 @@ KIND_EXAMPLES = {
     "bezier_patch": {"control_net": [[[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 1]]]},
     "bspline_surface": {"control_net": [[[i, j, (i * j) % 2] for j in range(3)] for i in range(3)],
                         "knots_u": [0, 0, 0, 1, 1, 1], "knots_v": [0, 0, 0, 1, 1, 1], "degree_u": 2, "degree_v": 2},
-    "patch_set": {"path": str(TEAPOT)},
+    "patch_set": {"model": "teapot"},
     "model": {"model": "torus"},
     "sphere": {"center": [1, 2, 3], "radius": 0.5},
     "torus": {"major_radius": 2, "minor_radius": 0.5},

@@ -91,7 +91,56 @@ def test_the_models_load_from_any_directory():
 
 
 def test_bad_model_arguments_name_the_argument():
-    with pytest.raises(GeometryError, match="name: unknown tea set model 'mug'; choose one of teapot, teacup, teaspoon"):
+    with pytest.raises(GeometryError, match="name: unknown tea set model 'mug'; choose one of teapot, teacup, tea"):
         models.tea_set("mug")
     with pytest.raises(GeometryError, match="orient: expected 'outward' or None"):
         models.teacup(orient="inward")
+
+
+# -- scenes and the command line -----------------------------------------------------------------------
+def test_scenes_name_the_tea_set_models():
+    from curvepatch.renderer import Scene, SceneError
+
+    for name, (patches, _, _) in TEA_SET.items():
+        scene = Scene.from_json({"objects": [{"type": "patch_set", "model": name}]})
+        assert len(scene.objects[0].patches()) == patches
+        assert scene.to_json()["objects"][0] == {"type": "patch_set", "model": name}
+    unknown = r"objects\[0\]\.model: expected one of 'teapot', 'teacup', 'teaspoon', got 'mug'"
+    with pytest.raises(SceneError, match=unknown):
+        Scene.from_json({"objects": [{"type": "patch_set", "model": "mug"}]})
+    with pytest.raises(SceneError, match="give either 'path' .* or 'model' .*, not both"):
+        Scene.from_json({"objects": [{"type": "patch_set", "model": "teapot", "path": "teapot.txt"}]})
+    with pytest.raises(SceneError, match="give either 'path' .* or 'model' .*, not neither"):
+        Scene.from_json({"objects": [{"type": "patch_set"}]})
+
+
+def test_the_examples_render_from_any_directory(capsys, tmp_path, monkeypatch):
+    from curvepatch.renderer.cli.main import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["examples"]) == 0
+    listed = {line.split()[0] for line in capsys.readouterr().out.splitlines() if line.strip()}
+    assert set(TEA_SET) <= listed
+    for name, (patches, _, _) in TEA_SET.items():
+        status = main(["render", "--example", name, "-o", f"{name}.png", "--backend", "egl",
+                       "--width", "64", "--height", "48", "--samples", "1"])
+        out, err = capsys.readouterr()
+        assert status == 0, err
+        assert f"{patches} patches" in out and (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_tea_set_scene_is_the_patch_file_scene_of_the_packaged_file():
+    from curvepatch.renderer.scene.builtin import patch_file_scene, tea_set_scene
+
+    by_model, by_file = tea_set_scene("teacup"), patch_file_scene(models.tea_set_path("teacup"))
+    np.testing.assert_array_equal(by_model.objects[0].patches()[0].control_net,
+                                  by_file.objects[0].patches()[0].control_net)
+    assert by_model.objects[0].style == by_file.objects[0].style and by_model.camera == by_file.camera
+
+
+def test_check_command_checks_the_built_in_teapot(capsys, gl_context):
+    from curvepatch.renderer.cli.main import main
+
+    assert main(["check", "--backend", "egl", "--teapot", "--models", "teapot", "--samples", "8"]) == 0
+    out = capsys.readouterr().out
+    assert "utah teapot" in out and "all rows pass" in out

@@ -12,20 +12,24 @@ import sys
 from pathlib import Path
 
 
+#: ``--teapot`` without a path: the built-in teapot (resolved in :func:`run`, so that ``configure`` stays light).
+BUILT_IN_TEAPOT = object()
+
+
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--backend", default="auto", choices=("auto", "egl", "osmesa", "window"),
                         help="GL context backend (default: auto, or $CURVEPATCH_BACKEND)")
     parser.add_argument("--precision", default="float32", choices=("float32", "float64", "both"),
                         help="GPU working precision (default: float32)")
-    parser.add_argument("--teapot", type=Path, default=None, metavar="PATH",
-                        help="also check the Utah teapot patch file at PATH (e.g. ../shared/data/teapot.txt)")
+    parser.add_argument("--teapot", type=Path, nargs="?", const=BUILT_IN_TEAPOT, default=None, metavar="PATH",
+                        help="also check the Utah teapot: the built-in one, or the patch file at PATH")
     parser.add_argument("--samples", type=int, default=64, help="parameters per model for the compute rows (default 64)")
     parser.add_argument("--models", nargs="+", default=None, metavar="WORD",
                         help="only models whose name contains one of these words (e.g. bezier teapot)")
 
 
 def run(args: argparse.Namespace) -> int:
-    from curvepatch.geometry import GeometryError
+    from curvepatch.geometry import GeometryError, tea_set_path
 
     from curvepatch.renderer.gpu.consistency import EPS32, NORMAL_ANGLE, bound_factor, format_table, run_checks
     from curvepatch.renderer.gpu.context import ContextError, create_context, gl_info
@@ -33,6 +37,8 @@ def run(args: argparse.Namespace) -> int:
     if args.samples < 8:
         print("curvepatch check: --samples must be >= 8", file=sys.stderr)
         return 2
+    if args.teapot is BUILT_IN_TEAPOT:
+        args.teapot = tea_set_path("teapot")
     if args.teapot is not None and not args.teapot.is_file():
         print(f"curvepatch check: --teapot {args.teapot}: no such file", file=sys.stderr)
         return 2

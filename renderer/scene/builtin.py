@@ -1,5 +1,5 @@
 """The built-in example scenes shipped in the package (``scene/examples/*.json``) and the scene made
-for a bare patch file: what ``curvepatch render/view --example NAME`` and ``--patches FILE`` open.
+for a bare patch file or tea set model: what ``curvepatch render/view --example NAME`` and ``--patches FILE`` open.
 
 Only the standard library is imported at module level (the command line parser imports this)."""
 
@@ -46,13 +46,24 @@ def patch_file_scene(path: str | os.PathLike):
     Files in that format are z-up (the Utah teapot's convention), so the
     camera's up vector is +z.
     """
+    path = Path(path)
+    return _patch_set_scene({"path": str(path.resolve())}, path.name,
+                            path.parent.resolve() if str(path.parent) else Path.cwd())
+
+
+def tea_set_scene(name: str):
+    """The scene :func:`patch_file_scene` makes, for the built-in tea set model ``name`` (``"teapot"``, ...)."""
+    return _patch_set_scene({"model": name}, name, Path.cwd())
+
+
+def _patch_set_scene(source: dict, title: str, base_dir: Path):
+    """One porcelain ``patch_set`` object (``source``: its ``path`` or ``model`` key), camera up +z."""
     from curvepatch.renderer.scene.camera import CameraSpec
     from curvepatch.renderer.scene.scene import Scene
 
-    path = Path(path)
-    scene = Scene(base_dir=path.parent.resolve() if str(path.parent) else Path.cwd())
-    scene.add({"type": "patch_set", "path": str(path.resolve()),
+    scene = Scene(base_dir=base_dir)
+    scene.add({"type": "patch_set", **source,
                "style": {"color": "porcelain", "material": {"specular": 0.5, "shininess": 64}}})
     scene.camera = CameraSpec({"up": [0.0, 0.0, 1.0], "azimuth_deg": 25.0, "elevation_deg": 18.0})
-    scene.title = path.name
+    scene.title = title
     return scene
