@@ -10,20 +10,20 @@ buffers (``GpuPrimitives.update_*``), it does not rebuild the draw.
 Sub-domain splits: the tessellation pipeline must know, before it draws,
 how many segments the densest primitive will ask for, to split the draw into
 ``S`` sub-domains that keep every level under the driver's safe cap.
-:func:`screen_counts` computes on the CPU exactly the bound the GPU's
-control stage computes (the projected, rational net of each primitive);
-the compute pipeline runs that control stage's own GLSL in a kernel
-(``render/curve_counts.comp``) and the cpu pipeline uses
-:func:`screen_counts` for its hair, so all three sample the same parameters. That exact bound costs a few microseconds per net, which
-for 100,000 hair strands (700,000 nets) would be seconds per frame; so the
-tessellation pipeline first asks :class:`NetExtent` for one bound over all
-of an object's nets, from maxima gathered once when the object is packed,
-in O(1) per frame. Only where that bound exceeds the cap (a split may be
-needed) are the nets bounded one by one. Curve pieces also keep an object-space *bend bound*
-``M >= |C''|`` (Wang's ``n (n - 1) max_i |P_(i+2) - 2 P_(i+1) + P_i|`` for
-polynomial pieces, the rational bound of :mod:`renderer.gpu.levels`
-otherwise), the compute pipeline's fallback where no screen-space bound
-exists.
+:func:`geometry.tessellate.net_segment_counts` computes on the CPU the
+bound the GPU's control stage computes (the projected, rational net of each
+primitive); the compute pipeline runs that control stage's own GLSL in a
+kernel (``compute/curve_counts.comp``) and the cpu pipeline uses the CPU
+mirror for its hair, so all three sample the same parameters. Bounding
+every net costs microseconds per net, seconds per frame for 100,000 hair
+strands (700,000 nets); so the tessellation pipeline first asks
+:class:`NetExtent` for one bound over all of an object's nets, from maxima
+gathered once when the object is packed, in O(1) per frame. Only where that
+bound exceeds the cap (a split may be needed) are the nets bounded one by
+one. Curve pieces also keep an object-space *bend bound* ``M >= |C''|``
+(:func:`geometry.tessellate.net_second_derivative_bounds`: Wang's for
+polynomial pieces, the quotient-rule bound for rational ones), the compute
+pipeline's fallback where no screen-space bound exists.
 """
 
 from __future__ import annotations
@@ -37,10 +37,10 @@ import moderngl
 import numpy as np
 
 from curvepatch import geometry
-from curvepatch.geometry.tessellate import _max_norm, _net_bounds
+from curvepatch.geometry.tessellate import (curve_numerator, homogeneous_net, hull_bounds, inner_numerators,
+                                            net_second_derivative_bounds, net_segment_counts, quotient_rule_bounds)
 
 from curvepatch.renderer.gpu.packing import PackedPrimitives, curve_layout, curve_program_defines, pack_patches, pack_segments
-from curvepatch.renderer.gpu.levels import segment_count
 
 #: Storage binding of the per-segment curve index (hair colour variation).
 SEGMENT_CURVE_BINDING = 5
@@ -61,51 +61,6 @@ def _write(ctx: moderngl.Context, buffer: moderngl.Buffer | None, data: bytes) -
     return buffer
 
 
-def screen_counts(nets: np.ndarray, mvp: np.ndarray, viewport, tolerance_px: float, patches: bool) -> np.ndarray:
-    """Per-net segment counts (real, before rounding up) that the GPU's control stage computes.
-
-    ``nets``: homogeneous ``(k, m + 1, n + 1, 4)`` (curves: ``n = 0``).
-    Mirrors ``shaders/lib/tess_levels.glsl``: each net is projected to
-    pixels with weights ``w * clip_w`` (perspective makes it rational),
-    bounded by the same unsplit difference bounds
-    (:func:`geometry.tessellate._net_bounds`), and turned into counts
-    (curves ``sqrt(M / (8 tol))``; patches the inner
-    ``sqrt((M_uu + M_uv) / (4 tol))`` and the edge-like ``sqrt(M_uu / (8 tol))``,
-    likewise in v). Nets reaching behind the eye (the GPU gives those its
-    cap) and nets with a weight <= 0 (points at infinity: no quotient-rule
-    bound) get NaN.
-    """
-    counts = np.full(nets.shape[0], np.nan)
-    w = nets[..., 3]
-    usable = np.all(w > 0, axis=(1, 2))
-    if not usable.any():
-        return counts
-    xyz1 = np.concatenate([nets[usable][..., :3] / w[usable][..., None], np.ones(w[usable].shape + (1,))], axis=-1)
-    clip = xyz1 @ mvp.T
-    visible = np.all(clip[..., 3] > 1e-6 * np.maximum(1.0, np.linalg.norm(clip[..., :3], axis=-1)), axis=(1, 2))
-    rows = np.nonzero(usable)[0][visible]
-    if not rows.size:
-        return counts
-    clip = clip[visible]
-    weight = w[rows] * clip[..., 3]
-    pixels = (clip[..., :2] / clip[..., 3:4] * 0.5 + 0.5) * np.asarray(viewport, dtype=np.float64)
-    screen = np.concatenate([pixels * weight[..., None], np.zeros(weight.shape + (1,)), weight[..., None]], axis=-1)
-    m_uu, m_uv, m_vv = _net_bounds(screen, True)
-    if patches:
-        bound = np.maximum.reduce([(m_uu + m_uv) / 4.0, (m_vv + m_uv) / 4.0, m_uu / 8.0, m_vv / 8.0])
-    else:
-        bound = m_uu / 8.0
-    counts[rows] = np.sqrt(bound / tolerance_px)
-    return counts
-
-
-def _max_difference_norm(nets: np.ndarray, orders: tuple[int, int]) -> float:
-    """``max |D q|`` over stacked nets ``(k, m + 1, n + 1, 4)`` for the difference ``D`` of ``orders``
-    (``(i, j)``: ``i``-th difference along u, ``j``-th along v); 0 where the net is too small."""
-    differences = np.diff(np.diff(nets, orders[0], axis=1), orders[1], axis=2)
-    return float(_max_norm(differences).max())
-
-
 def _largest_spectral_norm(matrices: np.ndarray) -> float:
     """``max ||M||_2`` over stacked ``(k, 2, c)`` matrices, in closed form: the square root of the larger
     eigenvalue of the 2 x 2 ``M M^T = [[a, b], [b, d]]``, ``(a + d) / 2 + sqrt(((a - d) / 2)^2 + b^2)``."""
@@ -119,7 +74,7 @@ def _largest_spectral_norm(matrices: np.ndarray) -> float:
 class NetExtent:
     """Maxima over all of an object's nets that bound every net's screen-space count at once.
 
-    :func:`screen_counts` bounds a net ``q_i = (w_i P_i, w_i)`` projected to
+    :func:`geometry.tessellate.net_segment_counts` bounds a net ``q_i = (w_i P_i, w_i)`` projected to
     pixels: with ``W(P) = g . P + g0`` the clip ``w`` (one row of the MVP)
     and ``N(P) = W pix = H P + h`` (the viewport rows), the projected net has
     weights ``w_i W(P_i)`` and ``a_i = w_i W(P_i) (pix_i - c) = L_c q_i``,
@@ -168,15 +123,13 @@ class NetExtent:
             lo, hi = np.minimum(lo, net_lo.min(axis=0)), np.maximum(hi, net_hi.max(axis=0))
             diameter = max(diameter, float(np.linalg.norm(net_hi - net_lo, axis=1).max()))
             rational = rational or bool(np.any(nets[..., 3] != 1.0))
-            d1 = np.maximum(d1, [m * _max_difference_norm(nets, (1, 0)), n * _max_difference_norm(nets, (0, 1))])
-            d2 = np.maximum(d2, [m * (m - 1) * _max_difference_norm(nets, (2, 0)),
-                                 m * n * _max_difference_norm(nets, (1, 1)),
-                                 n * (n - 1) * _max_difference_norm(nets, (0, 2))])
+            first, second = hull_bounds(nets)
+            d1, d2 = np.maximum(d1, first.max(axis=0)), np.maximum(d2, second.max(axis=0))
         return cls(np.stack([lo, hi]), weight_min, rational, tuple(d1), tuple(d2), diameter, patches)
 
     def count_bound(self, mvp: np.ndarray, viewport, tolerance_px: float) -> float | None:
-        """An upper bound of every finite :func:`screen_counts` value of the nets, or ``None`` when part of
-        the control-point box is behind the eye (then only the per-net bound can tell)."""
+        """An upper bound of every finite :func:`geometry.tessellate.net_segment_counts` value of the nets, or
+        ``None`` when part of the control-point box is behind the eye (then only the per-net bound can tell)."""
         clip = self.corners @ mvp.T
         w = clip[:, 3]
         # The GPU's visibility test per point is w > 1e-6 max(1, |clip.xyz|); over the box w is smallest
@@ -197,38 +150,28 @@ class NetExtent:
         w_box = float(w.min())
         w_min = w_box * self.weight_min
         radius = norm_h / w_box * self.diameter / math.sqrt(2.0)
-        (a_u, a_v), (w_u, w_v) = (norm_l * d for d in self.d1), (norm_g * d for d in self.d1)
-        (a_uu, a_uv, a_vv), (w_uu, w_uv, w_vv) = (norm_l * d for d in self.d2), (norm_g * d for d in self.d2)
-        g_u = (a_u + w_u * radius) / w_min
-        g_v = (a_v + w_v * radius) / w_min
-        m_uu = (a_uu + 2.0 * w_u * g_u + w_uu * radius) / w_min
-        m_uv = (a_uv + w_u * g_v + w_v * g_u + w_uv * radius) / w_min
-        m_vv = (a_vv + 2.0 * w_v * g_v + w_vv * radius) / w_min
-        if self.patches:
-            bound = max((m_uu + m_uv) / 4.0, (m_vv + m_uv) / 4.0, m_uu / 8.0, m_vv / 8.0)
-        else:
-            bound = m_uu / 8.0
-        return math.sqrt(bound / tolerance_px)
+        d1, d2 = np.asarray(self.d1), np.asarray(self.d2)
+        m_uu, m_uv, m_vv = quotient_rule_bounds(norm_l * d1, norm_l * d2, norm_g * d1, norm_g * d2, radius, w_min)
+        # Patches: the inner counts and every edge's (an edge's differences are among its net's).
+        bound = max(*inner_numerators(m_uu, m_uv, m_vv), curve_numerator(m_uu), curve_numerator(m_vv)) \
+            if self.patches else curve_numerator(m_uu)
+        return math.sqrt(float(bound) / tolerance_px)
 
 
 def curve_bend_bounds(segments) -> np.ndarray:
-    """``M`` per Bezier segment (see the module docstring), object units per parameter^2."""
+    """``M >= |C''|`` per Bezier segment, object units per parameter^2 (see the module docstring)."""
     bounds = np.zeros(len(segments))
-    by_degree: dict[int, list[int]] = {}
+    groups: dict[tuple[int, bool], list[int]] = {}
     for k, segment in enumerate(segments):
-        if segment.is_rational and np.all(segment.weights > 0):
-            # Invert Wang's count at unit tolerance: N1 = ceil(sqrt(M / 8)) -> M <= 8 N1^2.
-            bounds[k] = 8.0 * segment_count(segment, 1.0) ** 2
-        elif segment.is_rational:
+        if segment.is_rational and not np.all(segment.weights > 0):
             # Weights <= 0 (allowed while the denominator stays non-zero) void the quotient-rule
             # bound: estimate max |C''| from samples, with a quarter of margin.
             bounds[k] = 1.25 * float(np.linalg.norm(segment.derivative(SAMPLES, 2), axis=-1).max())
-        elif segment.degree >= 2:
-            by_degree.setdefault(segment.degree, []).append(k)
-    for degree, members in by_degree.items():
-        points = np.stack([segments[k].control_points for k in members])
-        second = points[:, 2:] - 2.0 * points[:, 1:-1] + points[:, :-2]
-        bounds[members] = degree * (degree - 1) * np.linalg.norm(second, axis=-1).max(axis=1)
+        else:
+            groups.setdefault((segment.degree, segment.is_rational), []).append(k)
+    for (_, rational), members in groups.items():
+        nets = np.stack([homogeneous_net(segments[k]) for k in members])
+        bounds[members] = net_second_derivative_bounds(nets, rational)[0]
     return bounds
 
 
@@ -283,8 +226,7 @@ class GpuPrimitives:
         self.segment_curves = _write(self.ctx, self.segment_curves, self.curve_of_piece.tobytes())
         self.is_patches = False
         self._store(PackedPrimitives(table.astype(np.int32), homogeneous.astype(np.float32), 3, 3), [])
-        second = nets[:, 2:] - 2.0 * nets[:, 1:-1] + nets[:, :-2]
-        self.bounds = 6.0 * np.linalg.norm(second, axis=-1).max(axis=1)  # Wang: n (n - 1) = 6 for cubics
+        self.bounds = net_second_derivative_bounds(homogeneous.reshape(count, 4, 1, 4), False)[0]
 
     def update_curves(self, curves) -> None:
         """Pack the exact Bezier pieces of ``curves`` (one object's)."""
@@ -333,10 +275,10 @@ class GpuPrimitives:
 
     def screen_segments(self, mvp: np.ndarray, viewport, tolerance_px: float) -> int:
         """The largest per-direction segment count the GPU's control stage will ask for
-        (:func:`screen_counts` over every net of this object)."""
+        (:func:`geometry.tessellate.net_segment_counts` over every net of this object)."""
         best = 1.0
         for nets in self.groups:
-            counts = screen_counts(nets, mvp, viewport, tolerance_px, self.is_patches)
+            counts = net_segment_counts(nets, tolerance_px, self.is_patches, mvp, viewport)
             finite = counts[np.isfinite(counts)]
             if finite.size:
                 best = max(best, float(finite.max()))

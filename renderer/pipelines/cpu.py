@@ -16,19 +16,27 @@ from __future__ import annotations
 import numpy as np
 
 from curvepatch import geometry
+from curvepatch.geometry.tessellate import net_segment_counts
 
 from curvepatch.renderer.scene.overlays import to_3d
 from curvepatch.renderer.pipelines.base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
                    mesh_records, polyline_vertices)
-from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives, screen_counts
+from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives
+
+#: The cpu pipeline's cap on segments per hair span; a span with no screen-space bound (a control point at or
+#: behind the eye) gets it.
+HAIR_MAX_SEGMENTS = 64
 
 
 def hair_screen_counts(nets: np.ndarray, frame: FrameState, model: np.ndarray, tolerance_px: float) -> np.ndarray:
     """Segments per cubic span ``(n * spans,)`` that the GPU's control stage would give each span of
-    ``nets`` ``(n * spans, 4, 3)`` (:func:`gpu_objects.screen_counts`, the screen-space Wang bound; at most 64)."""
+    ``nets`` ``(n * spans, 4, 3)`` (:func:`geometry.tessellate.net_segment_counts`, the screen-space Wang bound),
+    at most :data:`HAIR_MAX_SEGMENTS`."""
     homogeneous = np.concatenate([nets, np.ones(nets.shape[:2] + (1,))], axis=-1)[:, :, None, :]
-    counts = screen_counts(homogeneous, frame.projection @ frame.view @ model, frame.viewport, tolerance_px, False)
-    return np.clip(np.ceil(np.nan_to_num(counts, nan=64.0)), 1, 64).astype(np.int64)
+    counts = net_segment_counts(homogeneous, tolerance_px, False, frame.projection @ frame.view @ model,
+                                frame.viewport)
+    counts = np.nan_to_num(counts, nan=float(HAIR_MAX_SEGMENTS))
+    return np.clip(np.ceil(counts), 1, HAIR_MAX_SEGMENTS).astype(np.int64)
 
 
 def hair_records(nets: np.ndarray, strand_count: int, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
