@@ -19,7 +19,7 @@ from curvepatch.geometry import BezierCurve, GeometryError
 from curvepatch.geometry.patch import BezierPatch
 from curvepatch.renderer.gpu.consistency import EPS32
 from curvepatch.renderer.gpu.evaluator import GpuEvaluator
-from curvepatch.renderer.gpu.packing import GpuLimitError, pack_patches, pack_segments, patch_program_defines, unpack_segments
+from curvepatch.renderer.gpu.packing import GpuLimitError, pack_patches, pack_pieces, patch_program_defines, unpack_pieces
 
 BOUND = 8 * EPS32  # relative to the data's scale, as in renderer/gpu/consistency.py
 
@@ -81,7 +81,7 @@ def test_curve_derivatives_match_reference(gl_context, degree, seed, rational, o
     curve = BezierCurve(rng.uniform(-2, 2, (degree + 1, 2)), weights)
     t = rng.uniform(0, 1, 33)
     gpu = ev.evaluate_curves([curve], t)[0] if order == 0 else ev.curve_derivatives([curve], t, order)[0]
-    reference = unpack_segments(pack_segments([curve]))[0]
+    reference = unpack_pieces(pack_pieces([curve]))[0]
     expected = reference.derivative(rounded(t), order)
     scale = np.linalg.norm(curve.control_points, axis=1).max()
     if rational:
@@ -116,7 +116,7 @@ def test_parametric_curve_compiles_its_glsl(ev32, ev64):
     t = np.linspace(lo, hi, 50)
     tt = np.clip(rounded(t), lo, hi)
     gpu = ev32.evaluate_curves([cycloid], t)[0]
-    # Closed form of the seed's cycloid: (t - sin t, 1 - cos t).
+    # Closed form of the cycloid: (t - sin t, 1 - cos t).
     expected = np.stack([tt - np.sin(tt), 1 - np.cos(tt)], axis=1)
     assert np.abs(gpu - expected).max() <= 16 * EPS32 * hi
     with pytest.raises(GpuLimitError, match="float32"):
@@ -153,7 +153,7 @@ def test_every_thread_writes_and_unwritten_outputs_are_caught(gl_context, ev32):
         "uniform int u_sample_count;\n"
         "void main() { int i = int(gl_GlobalInvocationID.x); if (i >= u_sample_count || i % 2 == 1) return;"
         " outputs[i] = vec4(1.0); }\n", name="<lazy kernel>"))
-    packed = pack_segments([curve])
+    packed = pack_pieces([curve])
     with pytest.raises(RuntimeError, match="left 50 of 100 outputs unwritten"):
         ev32._run_kernel(lazy, packed, np.zeros(100, dtype=np.int64), np.zeros(100, np.float32), 1, {})
 
@@ -320,3 +320,17 @@ def test_tessellation_method_matches_compute_on_its_grid(ev32):
                                ev32.evaluate_patches(patches, u, v), atol=BOUND * 4)
     with pytest.raises(GeometryError, match="grid"):
         ev32.evaluate_patches(patches, np.array([1 / np.pi]), np.array([0.5]), method="tessellation")
+
+
+def test_dispatch_grid_covers_every_item_within_the_axis_limit():
+    """One grid rule for every kernel (renderer/gpu/dispatch.py): at least one group, x within GL's
+    65535 guaranteed groups, rows of x groups covering the items with less than one row to spare."""
+    from curvepatch.renderer.gpu.dispatch import MAX_GROUPS, dispatch_grid
+
+    for items, size in ((0, 64), (1, 64), (64, 64), (65, 64), (65535 * 64, 64), (65535 * 64 + 1, 64),
+                        (10**9, 256), (123_456_789, 7)):
+        x, y, z = dispatch_grid(items, size)
+        assert z == 1 and 1 <= x <= MAX_GROUPS and y >= 1
+        assert x * y * size >= items
+        assert (y - 1) * x * size < max(items, 1)
+    assert dispatch_grid(65535 * 64 + 1, 64) == (65535, 2, 1)

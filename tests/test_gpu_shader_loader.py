@@ -163,3 +163,64 @@ def test_program_cache_returns_same_object(gl_context):
         name="<cached>",
     )
     assert compile_compute(gl_context, source) is compile_compute(gl_context, source)
+
+
+def test_prelude_follows_the_defines_and_maps_its_lines(shader_tree):
+    prelude = '#include "lib/base.glsl"\nfloat generated() { return 7.0; }\n'
+    source = shaders.load("kernels/main.comp", defines={"SCALE": 3}, prelude=prelude, prelude_name="<curve GLSL>")
+    lines = source.splitlines()
+    assert lines[:2] == ["#version 430", "#define SCALE 3"]
+    generated = lines.index("float generated() { return 7.0; }")
+    assert source.lines[generated] == ShaderLocation("<curve GLSL>", 2)
+    # The prelude's include counts for the file: the root's own includes of lib/base.glsl are skipped.
+    assert source.count("float base_value()") == 1 and source.index("float base_value()") < source.index("float generated()")
+    assert source.index("float generated()") < source.index("float twice()")
+    assert source.files[:2] == ("shaders/kernels/main.comp", "<curve GLSL>")
+    with pytest.raises(ShaderError, match=r"<curve GLSL>:1: #version in an included file"):
+        shaders.load("kernels/main.comp", prelude="#version 430\n", prelude_name="<curve GLSL>")
+    with pytest.raises(ShaderError, match="prelude: expected GLSL text"):
+        shaders.load("kernels/main.comp", prelude=3)
+
+
+def test_prelude_errors_name_the_generated_line(shader_tree, gl_context):
+    with pytest.raises(ShaderError) as caught:
+        compile_compute(gl_context, shaders.load("kernels/main.comp", {"SCALE": 1}, prelude="// one\nfloat bad() { return nope; }\n",
+                                                 prelude_name="<generated>"), cache=False)
+    assert re.search(r"^<generated>:2:\d+: error: .*nope", str(caught.value), re.M), str(caught.value)
+
+
+_SHADER_SUFFIXES = {".glsl", ".vert", ".tesc", ".tese", ".geom", ".frag", ".comp"}
+
+
+def _package_shaders():
+    return sorted(p for p in shaders.SHADER_ROOT.rglob("*") if p.suffix in _SHADER_SUFFIXES)
+
+
+def test_every_storage_binding_is_a_buffers_glsl_constant():
+    """One home for the binding points: lib/buffers.glsl's constants, distinct numbers, each used by name
+    (never a literal number) in every shader, and read by the host with shaders.binding()."""
+    table = shaders.bindings()
+    assert {"PRIMITIVES", "CONTROL_POINTS", "OUTPUT", "SAMPLE_PRIMITIVES", "SAMPLE_PARAMETERS"} <= set(table)
+    assert len(set(table.values())) == len(table), table
+    assert shaders.binding("OUTPUT") == table["OUTPUT"]
+    with pytest.raises(ShaderError, match="binding: 'NOPE' is not one of"):
+        shaders.binding("NOPE")
+    declarations = 0
+    for path in _package_shaders():
+        for number, line in enumerate(path.read_text().splitlines(), start=1):
+            match = re.search(r"\bbinding\s*=\s*(\w+)", line)
+            if match is None:
+                continue
+            declarations += 1
+            name = match.group(1)
+            assert name.startswith("CURVEPATCH_BINDING_") and name.removeprefix("CURVEPATCH_BINDING_") in table, (
+                f"{path.relative_to(shaders.SHADER_ROOT)}:{number}: binding {name} is not a lib/buffers.glsl constant")
+    assert declarations >= 10
+
+
+def test_render_holds_render_stages_only():
+    """shaders/render/ holds the render stages and their includes; compute kernels live in compute/."""
+    render = shaders.SHADER_ROOT / "render"
+    assert not sorted(render.glob("*.comp")) and not sorted(render.glob("*.tese")) and not sorted(render.glob("*.tesc"))
+    assert {p.name for p in (shaders.SHADER_ROOT / "compute").glob("mesh_*.comp")} == {
+        "mesh_curves.comp", "mesh_parametric.comp", "mesh_patches.comp"}

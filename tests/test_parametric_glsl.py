@@ -1,13 +1,12 @@
 """The GLSL that ParametricCurve.glsl() emits compiles and matches the numpy reference.
 
-A tiny compute shader evaluates ``<name>_position``, ``_derivative`` and
-``_second_derivative`` at float32 parameters on the session's EGL context
-(Mesa llvmpipe here); numpy evaluates the same float32-rounded parameters in
+A tiny compute shader, with the curve's GLSL as the shader loader's prelude
+(the one way generated GLSL enters a shader), evaluates ``<name>_position``,
+``_derivative`` and ``_second_derivative`` at float32 parameters on the
+session's EGL context; numpy evaluates the same float32-rounded parameters in
 float64. Bound: ``max |gpu - cpu| <= 1e-5 * max(1, max |cpu|)`` per
-function, i.e. 1e-5 relative to the curve's size. Measured on llvmpipe by
-benchmarks/parametric_quaternion.py: at most 1.6e-6 (Lissajous, where the
-float32 argument 3t + pi/2 near 20 alone carries ~1e-6 of error), 5e-8 to
-5e-7 for the other presets.
+function, i.e. 1e-5 relative to the curve's size (the errors measured by
+benchmarks/parametric_quaternion.py are in docs/parametric-and-quaternions.md).
 """
 
 from __future__ import annotations
@@ -16,11 +15,12 @@ import numpy as np
 import pytest
 
 from curvepatch.geometry import GeometryError, ParametricCurve, parametric_presets
+from curvepatch.shaders import preprocess
 
 RELATIVE_BOUND = 1e-5
 SAMPLES = 1024
 
-_MAIN = """
+_MAIN = """#version 430
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Parameters { float parameters[]; };
 layout(std430, binding = 1) writeonly buffer Results { vec4 results[]; };
@@ -37,7 +37,7 @@ void main() {
 
 def _gpu_values(ctx, curve: ParametricCurve, t32: np.ndarray) -> np.ndarray:
     """``(n, 3, 3)``: position, derivative, second derivative per parameter, from the GPU."""
-    shader = ctx.compute_shader("#version 430\n" + curve.glsl("probe") + _MAIN)
+    shader = ctx.compute_shader(preprocess(_MAIN, name="<probe kernel>", prelude=curve.glsl("probe")))
     parameters = ctx.buffer(t32.astype(np.float32).tobytes())
     results = ctx.buffer(reserve=t32.size * 3 * 16)
     parameters.bind_to_storage_buffer(0)
