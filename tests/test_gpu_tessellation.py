@@ -12,13 +12,12 @@ from curvepatch.geometry.tessellate import edge_coefficients
 from curvepatch.renderer.gpu.consistency import EPS32
 from curvepatch.renderer.gpu.context import make_current
 from curvepatch.renderer.gpu.evaluator import GpuEvaluator
-from curvepatch.renderer.gpu.packing import unpack_patches, unpack_segments
+from curvepatch.renderer.gpu.packing import unpack_patches, unpack_pieces
+from curvepatch.geometry.tessellate import net_curve_count, net_patch_counts
 from curvepatch.renderer.gpu.levels import (
     SOFTWARE_SAFE_LEVEL,
-    fixed_split,
-    patch_counts,
+    uniform_starts,
     safe_level,
-    segment_count,
     split_counts,
 )
 
@@ -39,11 +38,11 @@ def test_safe_level_caps_llvmpipe(ev):
 
 
 def test_density_splits():
-    np.testing.assert_array_equal(fixed_split(256, 32), np.arange(9) * 32)  # 8 sub-domains of 32
-    np.testing.assert_array_equal(fixed_split(100, 32), [0, 25, 50, 75, 100])
-    np.testing.assert_array_equal(fixed_split(97, 32), [0, 24, 48, 72, 97])  # a prime: 24, 24, 24, 25
-    np.testing.assert_array_equal(fixed_split(32, 32), [0, 32])
-    np.testing.assert_array_equal(fixed_split(1, 32), [0, 1])
+    np.testing.assert_array_equal(uniform_starts(256, 32), np.arange(9) * 32)  # 8 sub-domains of 32
+    np.testing.assert_array_equal(uniform_starts(100, 32), [0, 25, 50, 75, 100])
+    np.testing.assert_array_equal(uniform_starts(97, 32), [0, 24, 48, 72, 97])  # a prime: 24, 24, 24, 25
+    np.testing.assert_array_equal(uniform_starts(32, 32), [0, 32])
+    np.testing.assert_array_equal(uniform_starts(1, 32), [0, 1])
     subdivisions, levels = split_counts([1, 31, 32, 33, 200], 32)
     assert subdivisions == 7
     np.testing.assert_array_equal(levels, [1, 5, 5, 5, 29])
@@ -55,7 +54,7 @@ def test_wang_count_for_a_parabola():
     a = 3.0
     curve = BezierCurve([[0.0, 0.0], [0.5, 0.0], [1.0, a]])
     for tolerance in (0.1, 0.01, 1e-3):
-        n = segment_count(curve, tolerance)
+        n = net_curve_count(curve, tolerance)
         assert 2 * a / (8 * n**2) <= tolerance < 2 * a / (8 * (n - 1) ** 2) if n > 1 else True
 
 
@@ -67,12 +66,12 @@ def test_screen_space_counts_scale_with_the_projection():
     # An orthographic map x_px = (x * s * 0.5 + 0.5) * W: pixels are object units times s W / 2.
     s, width = 0.5, 800.0
     projection = np.diag([s, s, s, 1.0])
-    screen_inner, screen_outer = patch_counts(patch, 1.0, projection, (width, width))
-    object_inner, object_outer = patch_counts(patch, 1.0 / (s * width / 2), None)
+    screen_inner, screen_outer = net_patch_counts(patch, 1.0, projection, (width, width))
+    object_inner, object_outer = net_patch_counts(patch, 1.0 / (s * width / 2), None)
     np.testing.assert_array_equal(screen_inner, object_inner)
     np.testing.assert_array_equal(screen_outer, object_outer)
     with pytest.raises(geometry.GeometryError, match="behind the eye"):
-        patch_counts(patch, 1.0, np.diag([1.0, 1.0, 1.0, -1.0]), (10, 10))
+        net_patch_counts(patch, 1.0, np.diag([1.0, 1.0, 1.0, -1.0]), (10, 10))
 
 
 def _expected_vertices(levels: np.ndarray, subdivisions: int) -> int:
@@ -97,7 +96,7 @@ def _expected_vertices(levels: np.ndarray, subdivisions: int) -> int:
 @pytest.mark.parametrize("tolerance", [0.02, 0.002])
 def test_gpu_control_stage_levels_match_the_cpu_plan(ev, teapot_patches, tolerance):
     capture = ev.tessellate_patches(teapot_patches, tolerance=tolerance)
-    counts = np.array([np.concatenate(patch_counts(p, tolerance)) for p in teapot_patches])
+    counts = np.array([np.concatenate(net_patch_counts(p, tolerance)) for p in teapot_patches])
     subdivisions, levels = split_counts(counts, ev.level_cap)
     assert capture.subdivisions == subdivisions
     assert (subdivisions > 1) == (tolerance < 0.01)  # the finer tolerance needs sub-domains on llvmpipe
@@ -251,7 +250,8 @@ def test_256_segments_per_edge_is_correct_geometry(ev, teapot_patches):
 def test_compute_pipeline_shared_edges_are_bit_identical(gl_context, teapot_patches):
     """The "compute" render pipeline (render/mesh_patches.comp, grids of PatchSet.segment_counts) evaluates
     its vertices with lib/patch.glsl from grid pairs: shared teapot edges coincide bit for bit there too."""
-    from curvepatch.renderer.pipelines.base import Density, Programs
+    from curvepatch.renderer.pipelines.planning import Density
+    from curvepatch.renderer.pipelines.programs import Programs
     from curvepatch.renderer.pipelines.compute import ComputePipeline
     from curvepatch.renderer.scene.scene import Scene
 
@@ -279,7 +279,7 @@ def test_curve_isolines_capture_their_parameters(ev):
     curves = [BezierCurve(rng.uniform(-1, 1, (n + 1, 2))) for n in (1, 3, 9, 15)]
     capture = ev.tessellate_curves(curves, 100)
     assert (capture.subdivisions, capture.level) == (4, 100)
-    references = unpack_segments(capture.packed)
+    references = unpack_pieces(capture.packed)
     for k, reference in enumerate(references):
         mine = capture.primitive == k
         t = capture.parameters[mine, 0]
@@ -292,7 +292,7 @@ def test_curve_isolines_capture_their_parameters(ev):
 
 def test_curve_piece_borders_and_segment_joints_are_bit_identical(ev):
     """Isolines split into S = 4 instances: a vertex on a border between two pieces is evaluated from
-    both at the same t (bitwise equal position and tangent); consecutive Bezier segments of a spline
+    both at the same t (bitwise equal position and tangent); consecutive Bezier pieces of a spline
     meet at bitwise-equal points (de Casteljau at t = 0, 1 returns the shared control point)."""
     rng = np.random.default_rng(3)
     spline = geometry.interpolating_bspline(rng.uniform(-1, 1, (7, 3)))
@@ -315,7 +315,7 @@ def test_curve_piece_borders_and_segment_joints_are_bit_identical(ev):
 def test_curve_levels_from_tolerance(ev):
     curves = [BezierCurve([[0.0, 0.0], [0.5, 0.0], [1.0, 3.0]]), BezierCurve([[0.0, 0.0], [1.0, 1.0]])]
     capture = ev.tessellate_curves(curves, tolerance=1e-3)
-    counts = [segment_count(c, 1e-3) for c in curves]
+    counts = [net_curve_count(c, 1e-3) for c in curves]
     subdivisions, levels = split_counts(counts, ev.level_cap)
     per_curve = np.bincount(capture.primitive, minlength=2)
     np.testing.assert_array_equal(per_curve, subdivisions * (levels + 1))
