@@ -1,8 +1,8 @@
 """Expected segment and triangle counts of the tessellation pipeline, from the GPU core's CPU mirror.
 
 The control stages choose levels with the bounds of
-``renderer.gpu.levels`` (``segment_count`` per curve piece,
-``patch_counts`` per patch, both in pixels through ``projection @ view @ model``).
+``geometry.tessellate`` (``net_curve_count`` per curve piece,
+``net_patch_counts`` per patch, both in pixels through ``projection @ view @ model``).
 From those levels:
 
 * a curve piece with count ``N`` in a draw split into ``S`` sub-domains is
@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 from curvepatch.renderer.pipelines.base import CURVE_TOLERANCE_FACTOR
-from curvepatch.renderer.gpu.levels import patch_counts, segment_count
+from curvepatch.geometry.tessellate import net_curve_count, net_patch_counts
 
 
 def model_view_projection(camera, size, obj):
@@ -30,7 +30,7 @@ def model_view_projection(camera, size, obj):
 def curve_piece_counts(obj, camera, size, tolerance_px: float) -> list[int]:
     """Each Bezier piece's segment count of a single-curve object (tolerance ``CURVE_TOLERANCE_FACTOR`` finer)."""
     mvp = model_view_projection(camera, size, obj)
-    return [segment_count(piece, tolerance_px * CURVE_TOLERANCE_FACTOR, projection=mvp, viewport=size)
+    return [net_curve_count(piece, tolerance_px * CURVE_TOLERANCE_FACTOR, projection=mvp, viewport=size)
             for curve in obj.curves() for piece in curve.to_bezier()]
 
 
@@ -53,7 +53,7 @@ def surface_triangles(obj, camera, size, tolerance_px: float, cap: int) -> int:
     mvp = model_view_projection(camera, size, obj)
     total = 0
     for patch in obj.patches():
-        inner, outer = patch_counts(patch, tolerance_px, projection=mvp, viewport=size)
+        inner, outer = net_patch_counts(patch, tolerance_px, projection=mvp, viewport=size)
         assert max(*inner, *outer) <= cap, "the expectation covers unsplit draws only"
         total += quad_domain_triangles(outer, inner)
     return total

@@ -57,9 +57,9 @@ def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
     """The compute pipeline's per-segment counts come from the control stage's own GLSL
     (render/curve_counts.comp): at one camera, without a sub-domain split (hair: short spans), both
     pipelines draw the same segments; and the kernel's counts are the CPU mirror's,
-    gpu_objects.screen_counts, to float32 rounding (one group of cubic spans, in table order)."""
+    geometry.tessellate.net_segment_counts, to float32 rounding (one group of cubic spans, in table order)."""
     from curvepatch.renderer.pipelines.base import FrameState
-    from curvepatch.renderer.pipelines.control_buffers import screen_counts
+    from curvepatch.geometry.tessellate import net_segment_counts
 
     segments = {}
     for pipeline in ("tessellation", "compute"):
@@ -71,8 +71,8 @@ def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
                 frame = FrameState(off.camera(), (200, 160), (200, 160), (0, 0), off.scene.lights, 1.0, None)
                 gpu = item.curves._screen_counts(frame, 1.0)
                 (nets,) = item.curves.primitives.groups
-                cpu = np.maximum(np.ceil(screen_counts(nets, frame.model_view_projection(item.obj), (200, 160),
-                                                       1.0, False)), 1.0)
+                cpu = np.maximum(np.ceil(net_segment_counts(nets, 1.0, False, frame.model_view_projection(item.obj),
+                                                            (200, 160))), 1.0)
                 assert gpu.shape == cpu.shape and np.abs(gpu - cpu).max() <= 1.0
                 assert np.mean(gpu == cpu) > 0.99
     assert segments["tessellation"] == segments["compute"] > 0
@@ -81,9 +81,9 @@ def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
 def test_compute_pipeline_plans_a_negative_weight_curve_from_its_object_space_bound(ctx):
     """A weight <= 0 voids the screen-space (quotient-rule) bound: the GPU count kernel's value is set
     aside (NaN) and the piece gets the object-space fallback of its sampled curvature, as the CPU
-    mirror (gpu_objects.screen_counts) gives NaN there too."""
+    mirror (geometry.tessellate.net_segment_counts) gives NaN there too."""
     from curvepatch.renderer.pipelines.base import FrameState
-    from curvepatch.renderer.pipelines.control_buffers import screen_counts
+    from curvepatch.geometry.tessellate import net_segment_counts
 
     scene = _scene({"type": "bezier", "control_points": [[0, 0], [1, 2], [2, 0]], "weights": [1, -0.5, 1]})
     with OffscreenRenderer(scene, 200, 160, samples=1, pipeline="compute", ctx=ctx) as off:
@@ -91,8 +91,8 @@ def test_compute_pipeline_plans_a_negative_weight_curve_from_its_object_space_bo
         drawable = off.renderer._items[0].curves
         frame = FrameState(off.camera(), (200, 160), (200, 160), (0, 0), off.scene.lights, 0.125, None)
         (nets,) = drawable.primitives.groups
-        assert np.isnan(screen_counts(nets, frame.model_view_projection(off.scene.objects[0]), (200, 160), 0.125,
-                                      False)).all()
+        assert np.isnan(net_segment_counts(nets, 0.125, False, frame.model_view_projection(off.scene.objects[0]),
+                                           (200, 160))).all()
         assert np.isnan(drawable._screen_counts(frame, 0.125)).all()
         tolerance = drawable.built.tolerance
         fallback = int(np.ceil(np.sqrt(drawable.primitives.bounds[0] / (8.0 * tolerance))))
