@@ -297,6 +297,7 @@ class NativeCurve(Curve):
         (times 1.25 for what falls between them),
         ``N = ceil((b - a) sqrt(max|C''| / (8 tolerance)))``, at least 1.
         """
+        tolerance = positive_scalar(tolerance, "tolerance")
         lo, hi = self.domain
         t = np.linspace(lo, hi, _BOUND_SAMPLES)
         second = float(np.linalg.norm(self.derivative(t, 2), axis=-1).max()) * _BOUND_MARGIN

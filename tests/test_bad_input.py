@@ -32,8 +32,10 @@ AUDITED_MODULES = {
     "patch", "_surface", "bspline_surface", "patchset", "tessellate", "mesh", "models", "quaternion",
     "expression", "parametric", "validation", "_rational",
 }  # fmt: skip
-#: Public names with no input to validate: exception types and the result records of PatchSet.
-NOT_CALLED = {"GeometryError", "DomainError", "ExpressionError", "SharedEdge", "EdgeContinuity", "Curve"}
+#: Public names with no input to validate: exception types, the result records of PatchSet and of curve
+#: families, and the abstract contracts (their kinds' rows test what each kind implements).
+NOT_CALLED = {"GeometryError", "DomainError", "ExpressionError", "SharedEdge", "EdgeContinuity", "BezierNets", "Curve",
+              "NativeCurve", "CurveFamily"}
 
 
 def models():
@@ -211,6 +213,7 @@ ROWS = [
     case(G.ParametricCurve("log(t)", "t", domain=(-1.0, 1.0)).evaluate, -0.5, name="x"),
     case(G.ParametricCurve("1/t", "t", domain=(-1.0, 1.0)).flatten, 0.1, name="x"),
     case(M.parametric.flatten, 0.0, name="tolerance"),
+    case(M.parametric.segment_bound, 0.0, name="tolerance"),
     case(M.parametric.derivative_expressions, -1, name="order"),
     case(M.parametric.glsl, "2bad", name="name"),
     case(M.parametric.glsl_expressions, 0, "gl_x", name="name"),

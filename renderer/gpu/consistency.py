@@ -87,29 +87,22 @@ def curve_models(rng: np.random.Generator) -> dict[str, list]:
         geometry.circular_arc((0.0, 0.0), 1.0, 0.0, 2.5)
     )
     points2 = rng.uniform(-2, 2, (9, 2))
-    if hasattr(geometry, "HermiteSpline"):
-        models["hermite spline"] = [geometry.HermiteSpline(points2, rng.uniform(-1, 1, (9, 2)))]
-    if hasattr(geometry, "CatmullRomSpline"):
-        models["catmull-rom"] = [
-            geometry.CatmullRomSpline(points2, parameterization=p) for p in ("uniform", "centripetal", "chordal")
-        ]
-    if hasattr(geometry, "BSplineCurve"):
-        models["b-spline / nurbs"] = [
-            geometry.BSplineCurve(rng.uniform(-2, 2, (10, 3)), degree=3),
-            geometry.BSplineCurve(rng.uniform(-2, 2, (8, 3)), degree=5, weights=rng.uniform(0.5, 2, 8)),
-        ]
-    if hasattr(geometry, "nurbs_circle"):
-        models["nurbs circle"] = [geometry.nurbs_circle((0.0, 0.0, 0.0), 1.5)]
-    if hasattr(geometry, "KappaCurve"):
-        models["kappa curve"] = [geometry.KappaCurve(np.array([[0, 0], [1, 2], [3, 2.5], [4, 0], [6, 1]], float))]
+    models["hermite spline"] = [geometry.HermiteSpline(points2, rng.uniform(-1, 1, (9, 2)))]
+    models["catmull-rom"] = [
+        geometry.CatmullRomSpline(points2, parameterization=p) for p in ("uniform", "centripetal", "chordal")
+    ]
+    models["b-spline / nurbs"] = [
+        geometry.BSplineCurve(rng.uniform(-2, 2, (10, 3)), degree=3),
+        geometry.BSplineCurve(rng.uniform(-2, 2, (8, 3)), degree=5, weights=rng.uniform(0.5, 2, 8)),
+    ]
+    models["nurbs circle"] = [geometry.nurbs_circle((0.0, 0.0, 0.0), 1.5)]
+    models["kappa curve"] = [geometry.KappaCurve(np.array([[0, 0], [1, 2], [3, 2.5], [4, 0], [6, 1]], float))]
     return models
 
 
 def parametric_models() -> dict[str, list]:
     from curvepatch import geometry
 
-    if not hasattr(geometry, "parametric_presets"):
-        return {}
     presets = geometry.parametric_presets()
     return {f"parametric {name}": [curve] for name, curve in sorted(presets.items())[:3]}
 
@@ -126,8 +119,7 @@ def patch_models(rng: np.random.Generator, teapot: Path | None) -> dict[str, lis
     models["rational patches"] = [
         BezierPatch(rng.uniform(-2, 2, (m + 1, n + 1, 3)), rng.uniform(0.5, 2, (m + 1, n + 1))) for m, n in ((3, 3), (2, 4), (5, 5))
     ]
-    if hasattr(geometry, "nurbs_sphere"):
-        models["nurbs sphere"] = [geometry.nurbs_sphere((0.25, 0.0, -0.5), 2.0)]
+    models["nurbs sphere"] = [geometry.nurbs_sphere((0.25, 0.0, -0.5), 2.0)]
     if teapot is not None:
         models["utah teapot"] = list(geometry.PatchSet.load(teapot).patches)
     return models

@@ -28,7 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-from curvepatch.geometry import BezierCurve, GeometryError
+from curvepatch.geometry import BezierCurve, BezierPatch, GeometryError
 from curvepatch.geometry.curve import Curve
 from curvepatch.geometry.surface import Surface
 
@@ -186,12 +186,9 @@ def pack_patches(patches: Sequence, precision: str = "float32") -> PackedPrimiti
     """Pack Bezier patches (degrees up to 7 x 7, rational or not) into one table."""
     dtype = precision_dtype(precision)
     patches = list(patches)
-    degrees = _check_primitives(patches, "patches", "BezierPatch",
-                                lambda p: hasattr(p, "homogeneous") and isinstance(getattr(p, "degree", None), tuple),
+    degrees = _check_primitives(patches, "patches", "BezierPatch", lambda p: isinstance(p, BezierPatch),
                                 MAX_PATCH_DEGREE, " per direction")
-    # Polynomial points: the net, or the homogeneous rows less their w = 1 for a patch-like item without one.
-    return _pack(patches, "patches", dtype, np.array(degrees, dtype=np.int64).reshape(-1, 2),
-                 lambda p: p.control_net if hasattr(p, "control_net") else p.homogeneous()[..., :-1])
+    return _pack(patches, "patches", dtype, np.array(degrees, dtype=np.int64).reshape(-1, 2), lambda p: p.control_net)
 
 
 def _unpack_rows(packed: PackedPrimitives, index: int, count: int) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -214,8 +211,6 @@ def unpack_segments(packed: PackedPrimitives) -> list[BezierCurve]:
 
 def unpack_patches(packed: PackedPrimitives) -> list:
     """The float64 Bezier patches that the packed (rounded) data represents."""
-    from curvepatch.geometry.patch import BezierPatch
-
     patches = []
     for index in range(packed.count):
         m, n = int(packed.table[index, 1]), int(packed.table[index, 2])

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from curvepatch.geometry import GeometryError, PatchSet
+from curvepatch.geometry import GeometryError
 from curvepatch.geometry.validation import as_float_array, as_parameter, require_finite
 
 from curvepatch.renderer.gpu.capture import Capturer, TessellationCapture, level_or_tolerance
@@ -25,8 +25,8 @@ from curvepatch.renderer.gpu.packing import (PackedPrimitives, group_by_breakpoi
 
 
 def patch_list(patches) -> list:
-    """A :class:`geometry.PatchSet`'s patches, or the given sequence as a list."""
-    return list(patches.patches if isinstance(patches, PatchSet) else patches)
+    """The given patches as a list: a sequence, or a :class:`geometry.PatchSet` (which iterates its patches)."""
+    return list(patches)
 
 
 def record_uniforms(packed: PackedPrimitives, records: tuple[int, ...]) -> dict:

@@ -34,7 +34,7 @@ from curvepatch.renderer.gpu.levels import subdivisions_for
 from curvepatch.renderer.gpu.uniforms import set_uniforms
 from curvepatch.renderer.pipelines.drawables import CurveDrawable, Pipeline, SurfaceDrawable
 from curvepatch.renderer.pipelines.frame import FrameState
-from curvepatch.renderer.pipelines.control_buffers import LEVELS_UNIFORM, LEVELS_SCREEN, GpuPrimitives, parametric_segments, parametric_source
+from curvepatch.renderer.pipelines.control_buffers import LEVELS_UNIFORM, LEVELS_SCREEN, GpuPrimitives, parametric_source
 
 
 class TessellationPipeline(Pipeline):
@@ -116,7 +116,7 @@ class TessCurves(CurveDrawable):
             levels = pipeline.uniform_levels(*pipeline.uniform_split(frame.uniform_level))
         elif self.parametric is not None:
             # No control points to bound in the control stage: a uniform count planned here.
-            count = parametric_segments(self.parametric, frame.object_tolerance(self.obj, self.world_points))
+            count = self.parametric.segment_bound(frame.object_tolerance(self.obj, self.world_points))
             levels = pipeline.uniform_levels(subdivisions_for(count, pipeline.cap), count)
         else:
             levels = pipeline.screen_levels(self.primitives, frame, self.obj, frame.tolerance_px_for(self.obj))
