@@ -56,7 +56,7 @@ def measure(make_scene, pipeline: str, width: int, height: int, frames: int):
     """Seconds of ``frames`` turntable frames (a moving view) and of ``frames`` redraws of a still view
     (full quality), frames drawn while idle, the last draw's stats, the GL renderer."""
     from curvepatch.renderer.viewer import Viewer
-    from curvepatch.renderer.viewer.window import REFINE_DELAY
+    from curvepatch.renderer.viewer.quality import REFINE_DELAY
 
     with Viewer(make_scene(), width, height, pipeline=pipeline, vsync=False, out=io.StringIO()) as viewer:
         viewer.run_frames(3)  # warm-up: shader compilation, first tessellation

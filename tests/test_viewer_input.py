@@ -27,6 +27,8 @@ from curvepatch.renderer.viewer.animator import (PRESET_VIEWS, TRANSITION_SECOND
 from curvepatch.renderer.viewer.arcball import Orbit
 from curvepatch.renderer.viewer.controls import (HELP, KEYS, MOUSE, CameraDrag, Command, KeyBinding, KeyMap, MouseMap,
                                                  help_text)
+from curvepatch.renderer.viewer.quality import (MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY, FrameQuality,
+                                                MotionQuality)
 from curvepatch.renderer.viewer.watcher import RELOAD_INTERVAL, FileWatcher
 from curvepatch.renderer.viewer.window import Viewer
 
@@ -229,6 +231,26 @@ def test_preset_views_look_from_their_side_about_up(up, number, back, right):
     np.testing.assert_allclose(camera.right, right, atol=1e-12)
     np.testing.assert_allclose(view.target, start.target)
     assert view.distance == start.distance and view.lens is start.lens
+
+
+# -- motion frames ---------------------------------------------------------------------------------------------
+def test_motion_frames_are_coarser_and_the_full_frame_follows_the_delay():
+    quality = MotionQuality()
+    assert quality.quality(8, 0.5, 4, motion=False) == FrameQuality(4, 0.5)  # clamped to the driver's maximum
+    assert quality.quality(8, 0.5, 16, motion=True) == FrameQuality(MOTION_SAMPLES, 0.5 * MOTION_TOLERANCE_FACTOR)
+    assert quality.quality(8, 10.0, 16, motion=True).tolerance_px == display.TOLERANCE_RANGE[1]
+    assert quality.is_motion(True) and not quality.is_motion(False)
+    assert quality.seconds_to_refine(0.0) is None and not quality.refine_due(False, 100.0)
+    quality.drawn(True, 10.0)
+    assert quality.last_motion
+    assert quality.seconds_to_refine(10.0) == pytest.approx(REFINE_DELAY)
+    assert not quality.refine_due(False, 10.0 + REFINE_DELAY / 2)
+    assert not quality.refine_due(True, 10.0 + 2 * REFINE_DELAY)  # still moving
+    assert quality.refine_due(False, 10.0 + REFINE_DELAY) and quality.seconds_to_refine(11.0) == 0.0
+    quality.drawn(False, 10.2)
+    assert not quality.last_motion and quality.seconds_to_refine(10.2) is None
+    assert not quality.refine_due(False, 20.0)
+    assert not MotionQuality(enabled=False).is_motion(True)
 
 
 # -- the file watcher ----------------------------------------------------------------------------------------

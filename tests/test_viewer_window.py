@@ -27,7 +27,8 @@ from curvepatch.renderer.gpu.levels import safe_level
 from curvepatch.renderer.viewer import SyntheticInput, Viewer, available_pipelines
 from curvepatch.renderer.viewer.animator import TRANSITION_SECONDS, TURNTABLE_SPEED
 from curvepatch.renderer.viewer.watcher import RELOAD_INTERVAL
-from curvepatch.renderer.viewer.window import MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY, ZOOM_STEP
+from curvepatch.renderer.viewer.quality import MOTION_SAMPLES, MOTION_TOLERANCE_FACTOR, REFINE_DELAY
+from curvepatch.renderer.viewer.window import ZOOM_STEP
 
 from . import _planned_counts as planned
 from ._render_images import compare, read_png

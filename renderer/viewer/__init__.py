@@ -7,6 +7,7 @@
 * :mod:`renderer.viewer.animator` -- the camera over time: preset and stored
   views, transitions, the turntable (no GL);
 * :mod:`renderer.viewer.watcher` -- live reload of the scene file (no GL);
+* :mod:`renderer.viewer.quality` -- motion frames and the full-quality redraw after them (no GL);
 * :mod:`renderer.viewer.editing` -- control-point picking, drags, insertion,
   removal and undo (no GL);
 * :mod:`renderer.viewer.display` -- the display toggles as style changes (no GL);

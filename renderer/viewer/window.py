@@ -8,13 +8,14 @@ coordinates on HiDPI screens), resolves it and copies it to the window. So
 the pixels on screen, and a screenshot of them, are the pixels
 ``curvepatch render`` makes with the same camera, size, samples, pipeline
 and tolerance (while the view moves, with fewer samples and a coarser
-tolerance: see :data:`MOTION_SAMPLES`).
+tolerance: see :mod:`renderer.viewer.quality`).
 
 The window wires GLFW to plain parts that need no window:
 :mod:`~renderer.viewer.controls` (which key or button does what, and the
 help), :mod:`~renderer.viewer.animator` (the camera over time: transitions,
 the turntable, preset and stored views), :mod:`~renderer.viewer.watcher`
-(live reload of the scene file) and :mod:`~renderer.viewer.editing`
+(live reload of the scene file), :mod:`~renderer.viewer.quality` (motion
+frames and the full-quality redraw) and :mod:`~renderer.viewer.editing`
 (control-point edits). Input arrives through handler methods
 (:meth:`Viewer.on_mouse_button`, :meth:`~Viewer.on_cursor_pos`,
 :meth:`~Viewer.on_scroll`, :meth:`~Viewer.on_key`, :meth:`~Viewer.on_resize`,
@@ -42,11 +43,11 @@ from curvepatch.renderer.output.images import save_png, unpremultiply
 from curvepatch.renderer.output.offscreen import RenderTarget
 from curvepatch.renderer.pipelines import PIPELINE_CLASSES, SceneRenderer
 from curvepatch.renderer.scene.scene import PIPELINES, Scene, SceneError
-from curvepatch.renderer.viewer import display
 from curvepatch.renderer.viewer.animator import PRESET_VIEWS, CameraAnimator, preset_orbit
 from curvepatch.renderer.viewer.arcball import Orbit
 from curvepatch.renderer.viewer.controls import HELP, CameraDrag, Command, KeyMap, MouseMap
 from curvepatch.renderer.viewer.editing import EditError, Editor
+from curvepatch.renderer.viewer.quality import MOTION_SAMPLES, MotionQuality, motion_tolerance
 from curvepatch.renderer.viewer.watcher import FileWatcher
 
 #: Zoom factor per scroll step (< 1: scrolling up moves closer).
@@ -57,12 +58,6 @@ PICK_RADIUS = 10.0
 TITLE_INTERVAL = 0.25
 #: Frames averaged for the title's fps.
 FPS_WINDOW = 10
-#: Frames drawn while the view moves (orbit, pan, zoom, turntable, transition, a point drag) use this many
-#: MSAA samples and this multiple of the tolerance (at most the scene format's 16 px) ...
-MOTION_SAMPLES = 1
-MOTION_TOLERANCE_FACTOR = 4.0
-#: ... and this long after the motion stops, the frame is drawn again at full quality.
-REFINE_DELAY = 0.15
 
 
 def available_pipelines() -> list[str]:
@@ -79,10 +74,9 @@ class Viewer:
     scene's. ``screenshot_path``: where ``S`` writes (default: numbered
     ``<name>-N.png`` files in the current directory). ``clock`` returns
     seconds (tests pass a fake one); ``out`` receives the terminal messages.
-    ``motion_quality``: while the view moves, draw with :data:`MOTION_SAMPLES`
-    samples and :data:`MOTION_TOLERANCE_FACTOR` times the tolerance, then
-    redraw at the scene's quality :data:`REFINE_DELAY` seconds after it stops
-    (False: every frame at full quality).
+    ``motion_quality``: while the view moves, draw motion frames, then
+    redraw at the scene's quality once it stops
+    (:mod:`renderer.viewer.quality`; False: every frame at full quality).
     Raises :class:`renderer.gpu.context.ContextError` when no window can be opened.
     """
 
@@ -91,7 +85,7 @@ class Viewer:
                  name: str | None = None, screenshot_path: str | os.PathLike | None = None, vsync: bool = True,
                  motion_quality: bool = True, clock=time.perf_counter, out=None):
         self.out = out if out is not None else sys.stdout
-        self.motion_quality = motion_quality
+        self.quality = MotionQuality(motion_quality)
         self.clock = clock
         self.name = name or (Path(source).stem if source else (scene.title or "scene"))
         self.save_path = Path(save_path) if save_path is not None else (Path(source) if source else None)
@@ -114,9 +108,7 @@ class Viewer:
             self._closed = True
             raise
         self._targets: dict[int, RenderTarget] = {}  # by sample count
-        self._last_frame_motion = False
         self._moved = False
-        self._refine_at: float | None = None
         self.keys = KeyMap()
         self.mouse = MouseMap()
         self.editor = Editor(scene)
@@ -498,18 +490,26 @@ class Viewer:
         moving = self._moved or self._drag_pending or self.animator.moving
         self._moved = False
         self._apply_drag()
-        if not moving and self._refine_at is not None and now >= self._refine_at:
+        if self.quality.refine_due(moving, now):
             self.dirty = True  # the motion stopped: draw the frame again at full quality
         if not self.dirty:
             return False
-        drawn = self.draw(motion=moving and self.motion_quality)
-        if drawn and self._last_frame_motion:
-            self._refine_at = now + REFINE_DELAY
-        return drawn
+        return self.draw(motion=self.quality.is_motion(moving))
 
-    def _samples(self) -> int:
-        """The scene's MSAA samples, clamped to the driver's maximum (as ``renderer.render`` clamps them)."""
-        return min(self.scene.settings.samples, max(1, int(self.ctx.max_samples)))
+    @property
+    def motion_quality(self) -> bool:
+        """Whether frames of a moving view are motion frames (:mod:`renderer.viewer.quality`)."""
+        return self.quality.enabled
+
+    @property
+    def _last_frame_motion(self) -> bool:
+        return self.quality.last_motion
+
+    def _frame_quality(self, motion: bool):
+        """Samples (the scene's, clamped to the driver's maximum as ``renderer.render`` clamps them) and
+        tolerance of a frame."""
+        settings = self.scene.settings
+        return self.quality.quality(settings.samples, settings.tolerance_px, self.ctx.max_samples, motion)
 
     def _target_for(self, size: tuple[int, int], samples: int) -> RenderTarget:
         target = self._targets.get(samples)
@@ -524,25 +524,18 @@ class Viewer:
     def draw(self, motion: bool = False) -> bool:
         """Draw the scene into the window now (and refresh the title); False when minimized (no pixels).
 
-        ``motion``: a frame of a moving view, at :data:`MOTION_SAMPLES` samples and
-        :data:`MOTION_TOLERANCE_FACTOR` times the tolerance.
+        ``motion``: a motion frame of a moving view (:mod:`renderer.viewer.quality`).
         """
         size = tuple(self.framebuffer_size)
         self.dirty = False
         if size[0] <= 0 or size[1] <= 0:
             return False
         start = time.perf_counter()
-        tolerance = self.scene.settings.tolerance_px
-        if motion:
-            target = self._target_for(size, min(MOTION_SAMPLES, self._samples()))
-            tolerance = self._motion_tolerance()
-        else:
-            target = self._target_for(size, self._samples())
-        self.renderer.draw(self.camera(), target.fbo, size, tolerance_px=tolerance, wait_for_counts=False)
+        quality = self._frame_quality(motion)
+        target = self._target_for(size, quality.samples)
+        self.renderer.draw(self.camera(), target.fbo, size, tolerance_px=quality.tolerance_px, wait_for_counts=False)
         self._drawn = True
-        self._last_frame_motion = motion
-        if not motion:
-            self._refine_at = None
+        self.quality.drawn(motion, self.clock())
         self.ctx.copy_framebuffer(self.ctx.screen, target.resolved())
         glfw.swap_buffers(self.window)
         end = time.perf_counter()
@@ -575,20 +568,16 @@ class Viewer:
         settings = self.scene.settings
         moving = ""
         if self.motion_quality:
-            coarser = "" if settings.uniform_level_in_use is not None else f"{self._motion_tolerance():g} px, "
+            coarser = "" if settings.uniform_level_in_use is not None else \
+                f"{motion_tolerance(settings.tolerance_px):g} px, "
             moving = f" ({coarser}{MOTION_SAMPLES} sample while moving)"
         return (f"curvepatch view — {self.name} — {self.fps:.1f} fps ({self.frame_seconds * 1e3:.1f} ms/frame) — "
                 f"{counts} — {self.pipeline} — {settings.describe_tessellation()}{moving}")
 
-    def _motion_tolerance(self) -> float:
-        """The tolerance of motion frames: :data:`MOTION_TOLERANCE_FACTOR` times the scene's, at most 16 px."""
-        return min(self.scene.settings.tolerance_px * MOTION_TOLERANCE_FACTOR, display.TOLERANCE_RANGE[1])
-
     def last_frame(self) -> np.ndarray:
         """The pixels of the last frame drawn, as shown (a motion frame while the view moved),
         ``(H, W, 4)`` uint8 top row first."""
-        samples = min(MOTION_SAMPLES, self._samples()) if self._last_frame_motion else self._samples()
-        target = self._targets.get(samples)
+        target = self._targets.get(self._frame_quality(self.quality.last_motion).samples)
         if target is None:
             raise ValueError("last_frame: no frame has been drawn yet")
         return self._pixels(target)
@@ -603,11 +592,12 @@ class Viewer:
         """The pixels on screen at full quality, ``(H, W, 4)`` uint8 top row first (as
         :func:`renderer.render` returns them); a frame of a moving view is redrawn at full quality first."""
         size = tuple(self.framebuffer_size)
-        target = self._targets.get(self._samples())
-        if self.dirty or self._last_frame_motion or target is None or target.size != size:
+        samples = self._frame_quality(False).samples
+        target = self._targets.get(samples)
+        if self.dirty or self.quality.last_motion or target is None or target.size != size:
             if not self.draw():
                 raise ValueError("screenshot: the window is minimized (0 pixels); restore it first")
-            target = self._targets[self._samples()]
+            target = self._targets[samples]
         return self._pixels(target)
 
     def save_screenshot(self, path: str | os.PathLike | None = None) -> Path:
@@ -633,8 +623,9 @@ class Viewer:
                 glfw.poll_events()
             else:
                 wait = self.watcher.interval
-                if self._refine_at is not None:
-                    wait = min(wait, max(self._refine_at - self.clock(), 0.0))
+                refine = self.quality.seconds_to_refine(self.clock())
+                if refine is not None:
+                    wait = min(wait, refine)
                 glfw.wait_events_timeout(max(wait, 1e-3))
 
     def run_frames(self, count: int) -> list[float]:
