@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from curvepatch.geometry.kappa import KappaCurve, _plain_step, _Problem
+from curvepatch.geometry.kappa import KappaCurve, plain_iteration_steps
 
 SIZES = (10, 100, 1000)
 TOLERANCES = (1e-12, 1e-8)
@@ -57,14 +57,9 @@ def timed_solve(points: np.ndarray, tolerance: float, accelerate: bool, repeats:
 
 def plain_rate(points: np.ndarray, first: int = 50, last: int = 150) -> float:
     """Geometric-mean ratio of consecutive plain-iteration steps over iterations ``first..last``."""
-    problem = _Problem(points, closed=True)
-    n = points.shape[0]
-    c, lam, t = problem.targets.copy(), np.full(n, 0.5), np.full(n, 0.5)
-    steps = []
-    for iteration in range(last + 1):
-        solved, lam, t = _plain_step(problem, c, lam, t, iteration == 0)
-        steps.append(float(np.max(np.abs(solved - c))))
-        c = solved
+    steps = plain_iteration_steps(points, closed=True, iterations=last + 1)
+    if steps.size <= last:
+        return 0.0
     if steps[last] == 0.0 or steps[first] == 0.0:
         return 0.0
     return (steps[last] / steps[first]) ** (1.0 / (last - first))

@@ -506,6 +506,30 @@ def _plain_step(problem: _Problem, c, lam, t, first_cold: bool):
     return solved, lam, t
 
 
+def plain_iteration_steps(points, closed: bool = True, iterations: int = 151) -> np.ndarray:
+    """Steps of the reference scheme's plain iteration (no Newton polish) from the cold start.
+
+    ``points``: ``(n, 2)`` as for :class:`KappaCurve`. Returns ``(k,)`` with
+    ``k <= iterations``: after each iteration the largest move of a middle
+    control point, in the curve's normalized frame (fewer entries if a solve
+    breaks down). Their ratios measure the scheme's contraction rate.
+    """
+    points = as_points(points, "points", min_count=3, dimension=2)
+    iterations = as_int(iterations, "iterations", minimum=1)
+    problem = _Problem(points, bool(closed))
+    n = problem.targets.size
+    c, lam, t = problem.targets.copy(), np.full(n if closed else n - 1, 0.5), np.full(n, 0.5)
+    steps = []
+    for iteration in range(iterations):
+        stepped = _plain_step(problem, c, lam, t, iteration == 0)
+        if stepped is None:
+            break
+        solved, lam, t = stepped
+        steps.append(float(np.max(np.abs(solved - c))))
+        c = solved
+    return np.array(steps)
+
+
 def _newton(problem: _Problem, c, lam, t, budget: int, tolerance: float):
     """Newton's method on the joins from the state ``(c, lam, t)``, at most ``budget`` steps.
 
