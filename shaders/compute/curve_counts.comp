@@ -6,17 +6,8 @@
 // -1 where it has no bound (a control point behind the eye, a weight <= 0:
 // the CPU then uses the object-space bound). The host sums them into the
 // plan that compute/mesh_curves.comp fills.
-#ifndef CURVEPATCH_MAX_POINTS
-#define CURVEPATCH_MAX_POINTS 32
-#endif
-#define CURVEPATCH_TESS_NET_POINTS CURVEPATCH_MAX_POINTS
-#define CURVEPATCH_TESS_ROWS CURVEPATCH_MAX_POINTS
-#define CURVEPATCH_TESS_COLUMNS 1
-#include "lib/buffers.glsl"
-#include "lib/grid.glsl"
-#include "lib/tess_levels.glsl"
-#include "lib/tess_uniforms.glsl"
 #include "lib/curve_levels.glsl"
+#include "lib/grid.glsl"
 
 layout(std430, binding = CURVEPATCH_BINDING_OUTPUT) writeonly buffer Counts { float counts[]; };
 

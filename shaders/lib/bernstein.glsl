@@ -57,10 +57,9 @@ real falling_factorial(int n, int k) {
 //
 // Every loop has a constant trip count (guarded by the run-time degree) so
 // that the compiler unrolls it and every array index is a constant: llvmpipe
-// turns run-time indices into local arrays into long compare chains, which
-// made this file's first versions take seconds to JIT (docs/gpu.md). (The
-// textbook in-place form with a descending loop i = r-1..1 was also
-// miscompiled by Mesa 22.3 llvmpipe.)
+// turns run-time indices into local arrays into long compare chains, slow to
+// JIT (docs/gpu.md). The textbook in-place form with a descending loop
+// i = r-1..1 is miscompiled by Mesa 22.3 llvmpipe.
 void bernstein_table(int n, realvec2 pair, int order, out real table[CURVEPATCH_BASIS_TABLE_SIZE]) {
     real t = pair.x;
     real s = pair.y;

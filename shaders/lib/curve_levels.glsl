@@ -7,8 +7,26 @@
 // float32 arithmetic. `bounded` turns false where no bound exists: a control
 // point behind the eye (screen mode), or a weight <= 0.
 //
-// Needs lib/buffers.glsl, lib/tess_levels.glsl and lib/tess_uniforms.glsl
-// first, with CURVEPATCH_TESS_NET_POINTS >= the piece's points.
+// Included first, it sizes the level nets (lib/tess_levels.glsl) for curve
+// pieces of up to CURVEPATCH_MAX_POINTS points (default 32; the program
+// sizes of renderer/gpu/packing.py curve_program_defines), unless the
+// program sets those sizes itself.
+
+#ifndef CURVEPATCH_MAX_POINTS
+#define CURVEPATCH_MAX_POINTS 32
+#endif
+#ifndef CURVEPATCH_TESS_NET_POINTS
+#define CURVEPATCH_TESS_NET_POINTS CURVEPATCH_MAX_POINTS
+#endif
+#ifndef CURVEPATCH_TESS_ROWS
+#define CURVEPATCH_TESS_ROWS CURVEPATCH_MAX_POINTS
+#endif
+#ifndef CURVEPATCH_TESS_COLUMNS
+#define CURVEPATCH_TESS_COLUMNS 1
+#endif
+#include "buffers.glsl"
+#include "tess_levels.glsl"
+#include "tess_uniforms.glsl"
 
 float curve_segment_count(int primitive, inout bool bounded) {
     CurvePiece piece = curve_piece(primitive);

@@ -216,8 +216,8 @@ void patch_table(PatchRecord p, real u, real v, int order,
 // negligible against sum_(i+j=k) |Su_i| |Sv_j|. The GPU tries k = 1, 2 (third
 // derivatives); a patch degenerate beyond that gets the largest candidate
 // (the CPU raises an error there), or +z if every candidate is zero.
-// Written out term by term: loops over binomials here cost llvmpipe's JIT
-// about a second inside the evaluator's order loop (docs/gpu.md).
+// Written out term by term: loops over binomials here are slow to JIT on
+// llvmpipe inside the evaluator's order loop (docs/gpu.md).
 realvec3 limit_normal(in realvec3 s[CURVEPATCH_TABLE_SIZE][CURVEPATCH_TABLE_SIZE], real a, real b) {
     realvec3 su0 = s[1][0];
     realvec3 sv0 = s[0][1];
@@ -264,8 +264,7 @@ realvec3 limit_normal(in realvec3 s[CURVEPATCH_TABLE_SIZE][CURVEPATCH_TABLE_SIZE
 //
 // One table call site, in a loop whose trip count depends on the data (first
 // order 1, then order 3 only at degenerate points): the compiler keeps one
-// copy of the table code instead of inlining two (llvmpipe's JIT time
-// roughly halves).
+// copy of the table code instead of inlining two (half the code to JIT).
 PatchPoint evaluate_patch_pairs(int index, realvec2 pu, realvec2 pv) {
     PatchRecord p = patch_record(index);
     if (!degrees_fit(p.degree_u, p.degree_v)) {

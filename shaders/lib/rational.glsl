@@ -27,8 +27,8 @@ void project_curve_derivatives(in realvec4 h[CURVEPATCH_MAX_ORDER + 1], int orde
 // Leibniz in two variables on A = w S:
 //   S^(k,l) = (A^(k,l) - sum_((i,j) != (0,0)) C(k,i) C(l,j) w^(i,j) S^(k-i,l-j)) / w
 // solved in increasing k + l up to 3, written out term by term: the loop
-// form kept llvmpipe's JIT busy for seconds inside the patch evaluator's
-// order loop (docs/gpu.md). Entries above the table's order come from zero
+// form is slow to JIT on llvmpipe inside the patch evaluator's order loop
+// (docs/gpu.md). Entries above the table's order come from zero
 // derivatives of H and are zero.
 void project_patch_table(in realvec4 h[CURVEPATCH_TABLE_SIZE][CURVEPATCH_TABLE_SIZE],
                          out realvec3 s[CURVEPATCH_TABLE_SIZE][CURVEPATCH_TABLE_SIZE]) {

@@ -67,7 +67,7 @@ BendBounds second_derivative_bounds(in vec4 q[CURVEPATCH_TESS_NET_POINTS], int m
     float a_u = 0.0, a_v = 0.0, a_uu = 0.0, a_vv = 0.0, a_uv = 0.0;
     float w_u = 0.0, w_v = 0.0, w_uu = 0.0, w_vv = 0.0, w_uv = 0.0;
     // Constant trip counts with guards (unrolled; constant indices): llvmpipe
-    // mis-evaluated the run-time-indexed form of these loops.
+    // mis-evaluates the run-time-indexed form of these loops.
     for (int i = 0; i < CURVEPATCH_TESS_ROWS; ++i) {
         for (int j = 0; j < CURVEPATCH_TESS_COLUMNS; ++j) {
             if (i > m || j > n) {

@@ -5,15 +5,6 @@
 // this sub-domain's share of u_level (uniform mode; lib/tess_uniforms.glsl uniform_count)
 // or Wang's count for the tolerance (lib/tess_levels.glsl) divided among the
 // S = u_subdivisions sub-domains (instances).
-#ifndef CURVEPATCH_MAX_POINTS
-#define CURVEPATCH_MAX_POINTS 32
-#endif
-#define CURVEPATCH_TESS_NET_POINTS CURVEPATCH_MAX_POINTS
-#define CURVEPATCH_TESS_ROWS CURVEPATCH_MAX_POINTS
-#define CURVEPATCH_TESS_COLUMNS 1
-#include "lib/buffers.glsl"
-#include "lib/tess_levels.glsl"
-#include "lib/tess_uniforms.glsl"
 #include "lib/curve_levels.glsl"
 
 layout(vertices = 1) out;

@@ -63,7 +63,7 @@ void main() {
     float edge_u0 = inner_v, edge_v0 = inner_u, edge_u1 = inner_v, edge_v1 = inner_u;
     // The patch edges this sub-domain lies on, as bits in gl_TessLevelOuter order (u0, v0, u1, v1). A loop
     // over them, whose trip count the compiler cannot know, keeps one copy of the bound code instead
-    // of four (a quarter second less JIT on llvmpipe).
+    // of four (less code to JIT, docs/gpu.md).
     int edges = (subdomain.x == 0 ? 1 : 0) | (subdomain.y == 0 ? 2 : 0) | (subdomain.x == subdivisions - 1 ? 4 : 0)
               | (subdomain.y == subdivisions - 1 ? 8 : 0);
     while (edges != 0) {
