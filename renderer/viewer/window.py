@@ -215,11 +215,15 @@ class Viewer:
     def _is_2d(self) -> bool:
         return self.scene.is_2d
 
+    def _scene_up(self) -> np.ndarray:
+        """The scene camera's up vector (default +y)."""
+        return np.asarray(self.scene.camera.data.get("up", (0.0, 1.0, 0.0)), dtype=np.float64)
+
     def _up(self) -> np.ndarray:
         """The turntable axis: the scene's up vector (3D), the view axis of a 2D figure."""
         if self._is_2d():
             return np.array([0.0, 0.0, 1.0])
-        return np.asarray(self.scene.camera.data.get("up", (0.0, 1.0, 0.0)), dtype=np.float64)
+        return self._scene_up()
 
     def _aspect(self) -> float:
         w, h = self.framebuffer_size
@@ -240,20 +244,23 @@ class Viewer:
         if number not in PRESET_VIEWS:
             return None
         _, (azimuth, elevation) = PRESET_VIEWS[number]
-        up = self.scene.camera.data.get("up", (0.0, 1.0, 0.0))
-        return self._fitted(preset_orbit(self.orbit, up, azimuth, elevation))
+        return self._fitted(preset_orbit(self.orbit, self._scene_up(), azimuth, elevation))
 
-    def load_scene(self, scene: Scene) -> None:
-        """Show ``scene`` instead (live reload), keeping the camera, the pipeline and the stored views."""
-        renderer = SceneRenderer(self.ctx, scene, self.pipeline)
+    def _replace_renderer(self, scene: Scene, pipeline: str) -> None:
+        """Draw ``scene`` with ``pipeline`` from the next frame (its GPU resources built before the old ones go)."""
+        renderer = SceneRenderer(self.ctx, scene, pipeline)
         self.renderer.release()
         self.renderer = renderer
         self._drawn = False
+        self.dirty = True
+
+    def load_scene(self, scene: Scene) -> None:
+        """Show ``scene`` instead (live reload), keeping the camera, the pipeline and the stored views."""
+        self._replace_renderer(scene, self.pipeline)
         self.scene = scene
         self.editor = Editor(scene)
         self._point_drag = self._drag_pending = False
         self._camera_drag = None
-        self.dirty = True
 
     def check_reload(self) -> bool:
         """Reload the scene file if it changed on disk; True when a new scene is shown.
@@ -278,12 +285,8 @@ class Viewer:
 
     def set_pipeline(self, name: str) -> None:
         """Draw with pipeline ``name`` from now on (the scene's GPU resources are rebuilt for it)."""
-        renderer = SceneRenderer(self.ctx, self.scene, name)
-        self.renderer.release()
-        self.renderer = renderer
-        self._drawn = False
+        self._replace_renderer(self.scene, name)
         self.pipeline = name
-        self.dirty = True
 
     def next_pipeline(self) -> str:
         names = available_pipelines()
