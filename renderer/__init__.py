@@ -17,7 +17,7 @@ _LAZY_EXPORTS: dict[str, str] = {
     "ContextError": "curvepatch.renderer.gpu.context",
     "GLInfo": "curvepatch.renderer.gpu.context",
     "GpuEvaluator": "curvepatch.renderer.gpu.evaluator",
-    "TessellationCapture": "curvepatch.renderer.gpu.evaluator",
+    "TessellationCapture": "curvepatch.renderer.gpu.capture",
     "GpuLimitError": "curvepatch.renderer.gpu.packing",
     # -- rendering: scenes, cameras, pipelines, offscreen output and image files --
     "Scene": "curvepatch.renderer.scene.scene",
