@@ -306,7 +306,7 @@ def tessellation_levels(patches, tolerance: float) -> tuple[np.ndarray, np.ndarr
     any topology. The GPU's ring triangulation between inner and outer
     vertices is not the grid the bound was proved for, so treat it as a
     close estimate there; levels above the hardware cap must become patch
-    splits (see shared/reference/gpu-notes.md).
+    splits (see docs/gpu.md).
     """
     tolerance = positive_scalar(tolerance, "tolerance")
     patches = as_instances(patches, "patches", BezierPatch)

@@ -195,9 +195,8 @@ class GpuPrimitives:
     def curve_defines(self) -> dict[str, int]:
         """Defines that size a curve program for this object's pieces (``CURVEPATCH_MAX_POINTS`` = degree + 1
         rounded up to 4, 8, 16 or 32; :func:`renderer.gpu.packing.curve_program_defines`): a cubic-only object
-        (hair, Catmull-Rom, cubic B-splines) gets the 4-point program. Measured on llvmpipe (2-core
-        machine, 800x600): frames 5 to 15% faster than with the 32-point program (hair and demo scenes),
-        and the demo's first compute frame, mostly JIT, 0.7 s instead of 2.3 s."""
+        (hair, Catmull-Rom, cubic B-splines) gets the 4-point program, whose bound loops have an eighth of
+        the 32-point program's guarded iterations to run and to compile."""
         return curve_program_defines(self.max_degree)
 
     def update_object_curves(self, obj):

@@ -79,7 +79,7 @@ vec4 level_net_point(vec3 p, float w, inout bool bounded) {
 // level_net_point of a homogeneous control point h = (w P, w) (lib/buffers.glsl;
 // its weight is 1 unless the primitive is rational). A weight <= 0 voids the
 // quotient-rule bound: `bounded` turns false there too (as the CPU mirror,
-// renderer/pipelines/control_buffers.py screen_counts, gives NaN).
+// geometry/tessellate.py level_nets and net_segment_counts, gives NaN).
 vec4 level_net_homogeneous(vec4 h, bool rational, inout bool bounded) {
     float w = rational ? h.w : 1.0;
     if (w <= 0.0) {
