@@ -10,6 +10,7 @@ import numpy as np
 
 from curvepatch.renderer.gpu.uniforms import mat4
 from curvepatch.renderer.scene.camera import Camera
+from curvepatch.renderer.scene.kinds import CURVE
 from curvepatch.renderer.scene.styles import srgb_to_linear
 
 #: Linear-light hemisphere ambient: from above (sky) and below (ground), view space.
@@ -64,7 +65,7 @@ class FrameState:
 
     def tolerance_px_for(self, obj) -> float:
         """The pixel tolerance for ``obj``: :data:`CURVE_TOLERANCE_FACTOR` finer for single curves."""
-        return self.tolerance_px * (CURVE_TOLERANCE_FACTOR if obj.category == "curve" else 1.0)
+        return self.tolerance_px * (CURVE_TOLERANCE_FACTOR if obj.category == CURVE else 1.0)
 
     def object_tolerance(self, obj, world_points: np.ndarray) -> float:
         """``obj``'s pixel tolerance in its own units, at its point nearest to the camera."""
