@@ -8,10 +8,10 @@ Fenced blocks, by their language:
 * ``text`` (program output, usage synopses), ``json`` (parsed), ``glsl``: not run;
 * a fence without a language is an error: say which it is.
 
-Each block runs in a fresh temporary folder that holds a link to every non-package entry of
-the repository (``examples/``, ``docs/``, ``.venv/`` ...), so a block reads repo-relative
-paths as from the clone's root and the files it writes land in the temporary folder; a block
-that leaves a new file in the clone fails. ``CURVEPATCH_DOCS_SMOKE=1`` is set, which the
+Each block runs in a fresh temporary folder that holds a link to the repository's other
+entries (``examples/``, ``.venv/``, ``README.md`` ...; not the package sources, tests or
+docs), so a block reads repo-relative paths as from the clone's root and the files it writes
+land in the temporary folder; a block that leaves a new file in the clone fails. ``CURVEPATCH_DOCS_SMOKE=1`` is set, which the
 benchmark modules and ``curvepatch bench`` honour with their shortest run (the same code,
 smallest sizes and fewest repetitions).
 
@@ -59,9 +59,9 @@ BLOCK_TIMEOUT = 180
 _FENCE = re.compile(r"^```(\S*)\s*$")
 _ANNOTATION = re.compile(r"^<!--\s*docs-test:\s*(\S+)\s*-->\s*$")
 #: Top-level folders and files of the repository that are not linked into a block's folder:
-#: the package sources (a block imports ``curvepatch``, never ``geometry`` from the cwd) and
-#: build and version-control state.
-_NOT_LINKED = {".git", "geometry", "renderer", "shaders", "benchmarks", "tests", "__init__.py", "build", "dist"}
+#: the package sources (a block imports ``curvepatch``, never ``geometry`` from the cwd), the
+#: tests and docs (no block reads them), and build and version-control state.
+_NOT_LINKED = {".git", "geometry", "renderer", "shaders", "benchmarks", "tests", "docs", "__init__.py", "build", "dist"}
 #: Folders whose contents are caches, not part of the clone, when checking for left-behind files.
 _CACHE_DIRS = {".git", ".venv", "__pycache__", ".pytest_cache", ".hypothesis", "build", "dist"}
 
