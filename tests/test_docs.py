@@ -205,7 +205,7 @@ def _files_under(top: Path) -> set[str]:
 
 
 def _workspace(tmp_path: Path) -> Path:
-    """A folder that looks like the clone's root for reading: links to its non-package entries."""
+    """A folder that looks like the clone's root for reading: links to its entries but _NOT_LINKED."""
     work = tmp_path / "clone"
     work.mkdir()
     for entry in ROOT.iterdir():
@@ -271,6 +271,7 @@ def _check_install_step(step: str, block: Block, seen: dict) -> None:
         missing = packages - _ci_packages()
         assert not missing, f"{block.name}: .ci/run does not install {sorted(missing)}"
         seen.setdefault("packages", set()).update(packages)
+        seen["last_install"] = packages
     elif "venv" in words:
         assert "python3-venv" in seen.get("packages", set()), (
             f"{block.name}: {step!r} needs python3-venv installed first on Debian/Ubuntu"
@@ -302,10 +303,10 @@ def _install_tails(block: Block) -> list[str]:
             f"{block.name}: install steps come first in {line!r}"
         )
         tail = " && ".join(steps[count:])
-        if tail.endswith("python -m pytest -q"):
+        if "pytest" in tail:  # the README's test command: CI runs it, not this test
             assert line in ci_lines, f"{block.name}: .ci/run must run the test command verbatim: {line!r}"
-            assert seen.get("packages", set()) == _ci_packages(), (
-                f"{block.name}: the test command's apt-get packages differ from .ci/run's"
+            assert seen.get("last_install") == _ci_packages(), (
+                f"{block.name}: the apt-get install before the test command must install .ci/run's packages"
             )
         elif tail:
             tails.append(tail)
