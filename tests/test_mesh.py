@@ -109,6 +109,32 @@ def test_ply_round_trip_is_exact(tmp_path, binary):
     np.testing.assert_array_equal(back.triangles, mesh.triangles)
 
 
+@pytest.mark.parametrize("suffix", [".obj", ".ply"])
+def test_writers_leave_out_unreferenced_vertices(tmp_path, suffix):
+    full = tetrahedron()
+    # Two vertices no triangle uses, one before and one after the used ones: the others are renumbered.
+    positions = np.concatenate([[[9.0, 9.0, 9.0]], full.positions, [[7.0, 7.0, 7.0]]])
+    normals = np.concatenate([[[1.0, 0.0, 0.0]], full.normals, [[0.0, 1.0, 0.0]]])
+    uvs = np.concatenate([[[0.5, 0.5]], full.uvs, [[0.25, 0.25]]])
+    mesh = Mesh(positions, full.triangles + 1, normals, uvs)
+    mesh.save(tmp_path / f"t{suffix}")
+    back = load_mesh(tmp_path / f"t{suffix}")
+    assert back.vertex_count == 4 == np.unique(back.triangles).size
+    np.testing.assert_array_equal(back.positions, full.positions)
+    np.testing.assert_array_equal(back.triangles, full.triangles)
+    np.testing.assert_array_equal(back.normals, full.normals)
+    np.testing.assert_array_equal(back.uvs, full.uvs)
+    assert mesh.compacted().vertex_count == 4 and full.compacted() is full
+
+
+def test_signed_volume_of_the_tetrahedron_and_its_mirror():
+    mesh = tetrahedron(False)  # wound outward: face normals point away from the centroid
+    assert mesh.signed_volume() == pytest.approx(1 / 6)
+    assert Mesh(mesh.positions, mesh.triangles[:, ::-1]).signed_volume() == pytest.approx(-1 / 6)
+    # Without one face the hole is closed by a fan from its corners' mean: the same volume.
+    assert Mesh(mesh.positions, mesh.triangles[1:]).signed_volume() == pytest.approx(1 / 6)
+
+
 def test_ply_reader_handles_polygons_big_endian_and_extra_elements(tmp_path):
     header = (
         "ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
