@@ -28,7 +28,7 @@ from curvepatch.shaders import compile_program
 
 from curvepatch.renderer.gpu.context import make_current
 from curvepatch.renderer.gpu.dispatch import BINDING_CONTROL_POINTS, BINDING_OUTPUT, BINDING_PRIMITIVES, Dispatcher
-from curvepatch.renderer.gpu.levels import uniform_starts, subdivisions_for
+from curvepatch.renderer.gpu.levels import subdivisions_for, uniform_starts
 from curvepatch.renderer.gpu.packing import GpuLimitError, PackedPrimitives, curve_program_defines, patch_program_defines
 from curvepatch.renderer.gpu.uniforms import set_uniforms
 

@@ -14,11 +14,11 @@ from __future__ import annotations
 import numpy as np
 
 from curvepatch.geometry import GeometryError
+from curvepatch.geometry.tessellate import net_curve_count
 from curvepatch.geometry.validation import as_float_array, as_int, as_parameter, require_finite
 
 from curvepatch.renderer.gpu.capture import Capturer, TessellationCapture, level_or_tolerance
 from curvepatch.renderer.gpu.dispatch import Dispatcher
-from curvepatch.geometry.tessellate import net_curve_count
 from curvepatch.renderer.gpu.levels import subdivisions_for
 from curvepatch.renderer.gpu.packing import (GpuLimitError, PackedPrimitives, common_dimension, curve_layout,
                                              curve_program_defines, group_by_breakpoints, locate, pack_pieces)

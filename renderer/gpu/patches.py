@@ -13,12 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from curvepatch.geometry import GeometryError
+from curvepatch.geometry.tessellate import net_patch_counts
 from curvepatch.geometry.validation import as_float_array, as_parameter, require_finite
 
 from curvepatch.renderer.gpu.capture import Capturer, TessellationCapture, level_or_tolerance
 from curvepatch.renderer.gpu.curves import check_method, shares_parameters
 from curvepatch.renderer.gpu.dispatch import Dispatcher
-from curvepatch.geometry.tessellate import net_patch_counts
 from curvepatch.renderer.gpu.levels import subdivisions_for
 from curvepatch.renderer.gpu.packing import (PackedPrimitives, group_by_breakpoints, locate, pack_patches,
                                              patch_program_defines, surface_layout)
