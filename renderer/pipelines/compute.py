@@ -28,6 +28,7 @@ import numpy as np
 
 from curvepatch import geometry
 from curvepatch import shaders
+from curvepatch.geometry.tessellate import curve_numerator
 
 from curvepatch.renderer.pipelines.base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
                    mat4, set_uniforms)
@@ -124,7 +125,7 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
             # GLSL on the GPU), so both pipelines sample the same parameters; where it has none (behind the
             # eye, weights <= 0), the object-space bound at the object tolerance.
             counts = self._screen_counts(frame, density.tolerance_px(frame, self.obj))
-            fallback = np.ceil(np.sqrt(np.maximum(self.primitives.bounds, 0.0) / (8.0 * density.tolerance)))
+            fallback = np.ceil(np.sqrt(curve_numerator(np.maximum(self.primitives.bounds, 0.0)) / density.tolerance))
             counts = np.where(np.isfinite(counts), np.ceil(counts), fallback)
             counts = np.clip(counts, 1, MAX_SEGMENTS).astype(np.int64)
         first_vertex = np.concatenate([[0], np.cumsum(counts + 1)[:-1]])
