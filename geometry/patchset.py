@@ -3,8 +3,8 @@
 The topology (which patch edges are shared, how continuously the patches
 meet there, and their orientation) is :mod:`geometry.patch_topology`; the
 file format (``PatchSet.load`` / ``save``) is :mod:`geometry.patch_files`.
-"The hard part is maintaining continuity across patches" is what
-:meth:`PatchSet.edge_continuity` measures.
+How well continuity is kept across patches (the hard part of patch
+modelling) is what :meth:`PatchSet.edge_continuity` measures.
 
 Tessellation is crack-free: segment counts are unified over chains of
 shared edges (a patch's ``u`` count serves both its ``v = 0`` and ``v = 1``
