@@ -153,7 +153,7 @@ def uniform_level(scene, level: int):
 
     Above the driver's safe cap the pipeline splits every patch into
     ``S x S`` sub-domain instances, ``S = ceil(level / cap)`` (the split path;
-    see :func:`renderer.gpu.levels.fixed_split`).
+    see :func:`renderer.gpu.levels.uniform_starts`).
     """
     import dataclasses
 
@@ -262,6 +262,6 @@ def rendering(ctx: BenchContext) -> Section:
         "hair: one 'hair' object (geometry.hair_strands defaults: 8 Catmull-Rom points per strand on a "
         "scalp cap), drawn as lit strokes.",
         "Object count: copies of the teapot on a grid, each its own patch_set object (one draw each), "
-        f"fixed level {growth_level}; linear growth means frame time / copies levels off.",
+        f"uniform level {growth_level}; linear growth means frame time / copies levels off.",
     ]
     return section

@@ -109,7 +109,7 @@ def _gpu_work_stubbed():
 def _replan_seconds(offscreen, camera) -> float | None:
     """Wall seconds of one frame whose CPU-planned meshes (compute and cpu pipelines) are all re-planned, as
     when the view comes closer than their margin; ``None`` for the tessellation pipeline (nothing planned)."""
-    from curvepatch.renderer.pipelines.base import PlannedDrawable
+    from curvepatch.renderer.pipelines.planning import PlannedDrawable
 
     planned = [drawable for item in offscreen.renderer._items for drawable in (item.curves, item.surface)
                if isinstance(drawable, PlannedDrawable)]

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from curvepatch.renderer.pipelines.base import CURVE_TOLERANCE_FACTOR
+from curvepatch.renderer.pipelines.frame import CURVE_TOLERANCE_FACTOR
 from curvepatch.geometry.tessellate import net_curve_count, net_patch_counts
 
 

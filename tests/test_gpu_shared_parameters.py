@@ -17,7 +17,7 @@ import pytest
 from curvepatch.geometry import BezierCurve
 from curvepatch.geometry.patch import BezierPatch
 from curvepatch.renderer.gpu.evaluator import GpuEvaluator
-from curvepatch.renderer.gpu.packing import pack_segments
+from curvepatch.renderer.gpu.packing import pack_pieces
 
 
 @pytest.fixture(params=["float32", "float64"])
@@ -99,7 +99,7 @@ def test_shared_dispatch_catches_unwritten_outputs(gl_context):
         "void main() { int i = int(gl_GlobalInvocationID.x);"
         " if (i >= u_sample_count || i % u_shared_parameters == 1) return; outputs[i] = vec4(1.0); }\n",
         name="<lazy shared kernel>"))
-    packed = pack_segments([BezierCurve([[0.0, 0.0], [1.0, 1.0]])] * 3)
+    packed = pack_pieces([BezierCurve([[0.0, 0.0], [1.0, 1.0]])] * 3)
     with pytest.raises(RuntimeError, match="left 3 of 12 outputs unwritten"):
         evaluator._run_shared_kernel(lazy, packed, np.arange(3), np.zeros(4, np.float32), 1, {})
     # A kernel that writes everything passes, and the poison does not leak into the next dispatch.
@@ -116,7 +116,7 @@ def test_batched_packing_matches_each_models_homogeneous_rows():
     curves = [BezierCurve(rng.uniform(-1, 1, (k % 5 + 1, 2))) for k in range(20)]
     patches = _patches(rng, 8)
     polynomial = [p for p in patches if not p.is_rational]
-    for packed, items in ((pack_segments(curves, "float64"), curves), (pack_patches(polynomial, "float64"), polynomial),
+    for packed, items in ((pack_pieces(curves, "float64"), curves), (pack_patches(polynomial, "float64"), polynomial),
                           (pack_patches(patches, "float64"), patches)):
         expected = []
         for item in items:

@@ -58,7 +58,7 @@ def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
     (render/curve_counts.comp): at one camera, without a sub-domain split (hair: short spans), both
     pipelines draw the same segments; and the kernel's counts are the CPU mirror's,
     geometry.tessellate.net_segment_counts, to float32 rounding (one group of cubic spans, in table order)."""
-    from curvepatch.renderer.pipelines.base import FrameState
+    from curvepatch.renderer.pipelines.frame import FrameState
     from curvepatch.geometry.tessellate import net_segment_counts
 
     segments = {}
@@ -82,7 +82,7 @@ def test_compute_pipeline_plans_a_negative_weight_curve_from_its_object_space_bo
     """A weight <= 0 voids the screen-space (quotient-rule) bound: the GPU count kernel's value is set
     aside (NaN) and the piece gets the object-space fallback of its sampled curvature, as the CPU
     mirror (geometry.tessellate.net_segment_counts) gives NaN there too."""
-    from curvepatch.renderer.pipelines.base import FrameState
+    from curvepatch.renderer.pipelines.frame import FrameState
     from curvepatch.geometry.tessellate import net_segment_counts
 
     scene = _scene({"type": "bezier", "control_points": [[0, 0], [1, 2], [2, 0]], "weights": [1, -0.5, 1]})
@@ -291,7 +291,7 @@ def test_sized_curve_programs_draw_what_the_largest_program_draws(ctx, pipeline,
 
 
 def test_planned_density_is_never_coarser_than_wanted_and_survives_small_moves():
-    from curvepatch.renderer.pipelines.base import APPROACH_MARGIN, Density
+    from curvepatch.renderer.pipelines.planning import APPROACH_MARGIN, Density
 
     built = Density(1.0, tolerance_px_wanted=0.5)
     assert not built.covers(Density(0.99))  # zooming in: rebuild, a coarser mesh is never reused
@@ -342,7 +342,7 @@ def test_counts_read_later_are_the_counts_of_that_frame(ctx):
     """``draw(wait_for_counts=False)`` leaves the query counts for :meth:`counted_stats` (the viewer reads
     them for its title only); a frame whose counts nobody read does not disturb the next frame's."""
     from curvepatch.renderer.output.offscreen import RenderTarget
-    from curvepatch.renderer.pipelines.base import SceneRenderer
+    from curvepatch.renderer.pipelines.scene_renderer import SceneRenderer
 
     scene = _scene(*COUNTED_SCENE["objects"], background="white")
     target = RenderTarget(ctx, (200, 150), 1)
@@ -368,7 +368,7 @@ def test_counts_read_later_are_the_counts_of_that_frame(ctx):
 def test_a_released_renderer_hands_its_queries_to_the_next(ctx):
     """moderngl cannot release a query: a viewer cycling pipelines must not create new ones each time."""
     from curvepatch.renderer.output.offscreen import RenderTarget
-    from curvepatch.renderer.pipelines.base import SceneRenderer
+    from curvepatch.renderer.pipelines.scene_renderer import SceneRenderer
 
     scene = _scene(*COUNTED_SCENE["objects"], background="white")
     target = RenderTarget(ctx, (64, 48), 1)

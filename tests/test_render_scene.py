@@ -201,7 +201,7 @@ def test_round_trip_save_load(tmp_path):
         assert a.style == b.style and a.transform == b.transform and a.name == b.name
     assert loaded.lights == original.lights and loaded.background == original.background
     assert loaded.settings == original.settings
-    assert (loaded.settings.tessellation, loaded.settings.fixed_level) == ("uniform", 5)
+    assert (loaded.settings.tessellation, loaded.settings.uniform_level_in_use) == ("uniform", 5)
 
 
 def test_saved_patch_paths_are_relative_to_the_new_file(tmp_path):

@@ -4,7 +4,7 @@ Each row compares one quantity (position, derivative, normal) of one model
 evaluated by one GPU method (``compute`` kernels or the captured
 ``tessellation`` evaluation stage) against the float64 CPU reference
 evaluated from exactly what the GPU saw: the control data rounded to the
-working precision (:func:`renderer.gpu.packing.unpack_segments`) at the
+working precision (:func:`renderer.gpu.packing.unpack_pieces`) at the
 parameters the GPU used (rounded local parameters; for tessellation the
 captured ``gl_TessCoord``-derived parameters).
 
@@ -185,12 +185,12 @@ def _normal_rows(model, method, gpu, cpu, su, sv, precision) -> list[CheckRow]:
 
 # -- checks ---------------------------------------------------------------------------------------
 def check_curves(ev, name: str, curves: list, samples: int, tess_level: int) -> list[CheckRow]:
-    from curvepatch.renderer.gpu.packing import unpack_segments
+    from curvepatch.renderer.gpu.packing import unpack_pieces
 
     rows = []
     t = np.linspace(0.0, 1.0, samples)
     packed, piece, local, scale = ev.curve_samples(curves, t, normalized=True)
-    references = unpack_segments(packed)
+    references = unpack_pieces(packed)
     piece_scale = _segment_scale(packed, lambda d0, d1: d0 + 1)
     degrees = packed.table[:, 1].astype(np.float64)
     gpu = ev.evaluate_curves(curves, t, normalized=True)

@@ -2,11 +2,11 @@
 
 Layout (std430, shared with the render pipelines):
 
-* binding 0, the primitive table: one ``ivec4`` per Bezier curve segment
+* binding 0, the primitive table: one ``ivec4`` per Bezier curve piece
   ``(first_point, degree, dimension, rational)`` or per Bezier patch
   ``(first_point, degree_u, degree_v, rational)``;
 * binding 1, the control points: homogeneous ``(w x, w y, w z, w)`` as
-  ``vec4`` (``float32``) or ``dvec4`` (``float64`` programs), a segment's
+  ``vec4`` (``float32``) or ``dvec4`` (``float64`` programs), a piece's
   ``degree + 1`` points in order, a patch's net row-major
   (``first_point + i * (degree_v + 1) + j``). 2D data has ``z = 0``,
   polynomial data ``w = 1``.
@@ -17,7 +17,7 @@ B-spline/NURBS surfaces through :meth:`BSplineSurface.to_bezier`; patch sets
 through their Bezier patches.
 
 The CPU reference of a consistency check must see what the GPU sees:
-:func:`unpack_segments` and :func:`unpack_patches` rebuild float64 models
+:func:`unpack_pieces` and :func:`unpack_patches` rebuild float64 models
 from the (rounded) packed arrays.
 """
 
@@ -40,7 +40,7 @@ MAX_PATCH_DEGREE = 7
 MAX_DIMENSION = 3
 
 PRECISIONS = {"float32": np.float32, "float64": np.float64}
-#: ``CURVEPATCH_MAX_POINTS`` sizes of the curve programs (control points per segment).
+#: ``CURVEPATCH_MAX_POINTS`` sizes of the curve programs (control points per piece).
 CURVE_PROGRAM_POINTS = (4, 8, 16, 32)
 #: ``CURVEPATCH_BASIS_POINTS`` sizes of the patch programs (points per row: bicubic or lower, general).
 PATCH_PROGRAM_POINTS = (4, MAX_PATCH_DEGREE + 1)
@@ -65,7 +65,7 @@ def _program_points(max_degree: int, sizes: tuple[int, ...], what: str) -> int:
 
 
 def curve_program_defines(max_degree: int) -> dict[str, int]:
-    """Defines that size a curve program (``lib/curve.glsl``) for segments of degree <= ``max_degree``.
+    """Defines that size a curve program (``lib/curve.glsl``) for pieces of degree <= ``max_degree``.
 
     ``CURVEPATCH_MAX_POINTS``: degree + 1 rounded up to 4, 8, 16 or 32.
     """
@@ -148,7 +148,7 @@ def _check_primitives(items: list, name: str, kind: str, accepts, limit: int, pe
 def _pack(items: list, what: str, dtype, degrees: np.ndarray, polynomial_points) -> PackedPrimitives:
     """Table rows ``(first_point, middle, middle, rational)`` and the homogeneous points of ``items``.
 
-    ``degrees``: ``(count, 1)`` for curve segments (middle columns: degree,
+    ``degrees``: ``(count, 1)`` for curve pieces (middle columns: degree,
     dimension) or ``(count, 2)`` for patches (degree_u, degree_v).
     ``polynomial_points(item)``: the control points of a polynomial item
     (any shape ending in ``d``); when no item is rational, the points are
@@ -174,12 +174,12 @@ def _pack(items: list, what: str, dtype, degrees: np.ndarray, polynomial_points)
     return PackedPrimitives(table.astype(np.int32), points.astype(dtype), dimension, int(degrees.max()))
 
 
-def pack_segments(segments: Sequence[BezierCurve], precision: str = "float32") -> PackedPrimitives:
-    """Pack Bezier segments (any mix of degrees 0..31, rational or not) into one table."""
+def pack_pieces(pieces: Sequence[BezierCurve], precision: str = "float32") -> PackedPrimitives:
+    """Pack Bezier pieces (any mix of degrees 0..31, rational or not) into one table."""
     dtype = precision_dtype(precision)
-    segments = list(segments)
-    degrees = _check_primitives(segments, "segments", "BezierCurve", lambda s: isinstance(s, BezierCurve), MAX_CURVE_DEGREE)
-    return _pack(segments, "curves", dtype, np.array(degrees, dtype=np.int64).reshape(-1, 1), lambda s: s.control_points)
+    pieces = list(pieces)
+    degrees = _check_primitives(pieces, "pieces", "BezierCurve", lambda s: isinstance(s, BezierCurve), MAX_CURVE_DEGREE)
+    return _pack(pieces, "curves", dtype, np.array(degrees, dtype=np.int64).reshape(-1, 1), lambda s: s.control_points)
 
 
 def pack_patches(patches: Sequence, precision: str = "float32") -> PackedPrimitives:
@@ -199,14 +199,14 @@ def _unpack_rows(packed: PackedPrimitives, index: int, count: int) -> tuple[np.n
     return points, weights, bool(rational)
 
 
-def unpack_segments(packed: PackedPrimitives) -> list[BezierCurve]:
-    """The float64 Bezier segments that the packed (rounded) data represents."""
-    segments = []
+def unpack_pieces(packed: PackedPrimitives) -> list[BezierCurve]:
+    """The float64 Bezier pieces that the packed (rounded) data represents."""
+    pieces = []
     for index in range(packed.count):
         degree = int(packed.table[index, 1])
         points, weights, rational = _unpack_rows(packed, index, degree + 1)
-        segments.append(BezierCurve(points, weights) if rational else BezierCurve(points))
-    return segments
+        pieces.append(BezierCurve(points, weights) if rational else BezierCurve(points))
+    return pieces
 
 
 def unpack_patches(packed: PackedPrimitives) -> list:

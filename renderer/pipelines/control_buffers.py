@@ -37,28 +37,22 @@ import moderngl
 import numpy as np
 
 from curvepatch import geometry
+from curvepatch import shaders
 from curvepatch.geometry.tessellate import (curve_numerator, homogeneous_net, hull_bounds, inner_numerators,
                                             net_second_derivative_bounds, net_segment_counts, quotient_rule_bounds)
 
-from curvepatch.renderer.gpu.packing import PackedPrimitives, curve_layout, curve_program_defines, pack_patches, pack_segments
+from curvepatch.renderer.gpu.buffers import write_buffer
+from curvepatch.renderer.gpu.packing import PackedPrimitives, curve_layout, curve_program_defines, pack_patches, pack_pieces
 
-#: Storage binding of the per-segment curve index (hair colour variation).
-SEGMENT_CURVE_BINDING = 5
-#: ``u_level_mode`` values of ``lib/tess_uniforms.glsl``: fixed levels, levels from a pixel tolerance.
-LEVELS_FIXED, LEVELS_SCREEN = 0, 2
-#: Parameters where bend bounds are estimated by sampling (segments without a closed-form bound).
+#: Storage bindings of ``lib/buffers.glsl``: the primitive table, the control points, the per-piece
+#: curve index (hair colour variation).
+PRIMITIVES_BINDING = shaders.binding("PRIMITIVES")
+CONTROL_POINTS_BINDING = shaders.binding("CONTROL_POINTS")
+PIECE_CURVE_BINDING = shaders.binding("PIECE_CURVES")
+#: ``u_level_mode`` values of ``lib/tess_uniforms.glsl``: uniform levels, levels from a pixel tolerance.
+LEVELS_UNIFORM, LEVELS_SCREEN = 0, 2
+#: Parameters where bend bounds are estimated by sampling (pieces without a closed-form bound).
 SAMPLES = np.linspace(0.0, 1.0, 257)
-
-
-def _write(ctx: moderngl.Context, buffer: moderngl.Buffer | None, data: bytes) -> moderngl.Buffer:
-    """Rewrite ``buffer`` with ``data``, replacing it only when it is too small."""
-    size = max(len(data), 16)
-    if buffer is None or buffer.size < size:
-        if buffer is not None:
-            buffer.release()
-        buffer = ctx.buffer(reserve=size)
-    buffer.write(data)
-    return buffer
 
 
 def _largest_spectral_norm(matrices: np.ndarray) -> float:
@@ -158,31 +152,31 @@ class NetExtent:
         return math.sqrt(float(bound) / tolerance_px)
 
 
-def curve_bend_bounds(segments) -> np.ndarray:
-    """``M >= |C''|`` per Bezier segment, object units per parameter^2 (see the module docstring)."""
-    bounds = np.zeros(len(segments))
+def curve_bend_bounds(pieces) -> np.ndarray:
+    """``M >= |C''|`` per Bezier piece, object units per parameter^2 (see the module docstring)."""
+    bounds = np.zeros(len(pieces))
     groups: dict[tuple[int, bool], list[int]] = {}
-    for k, segment in enumerate(segments):
-        if segment.is_rational and not np.all(segment.weights > 0):
+    for k, piece in enumerate(pieces):
+        if piece.is_rational and not np.all(piece.weights > 0):
             # Weights <= 0 (allowed while the denominator stays non-zero) void the quotient-rule
             # bound: estimate max |C''| from samples, with a quarter of margin.
-            bounds[k] = 1.25 * float(np.linalg.norm(segment.derivative(SAMPLES, 2), axis=-1).max())
+            bounds[k] = 1.25 * float(np.linalg.norm(piece.derivative(SAMPLES, 2), axis=-1).max())
         else:
-            groups.setdefault((segment.degree, segment.is_rational), []).append(k)
+            groups.setdefault((piece.degree, piece.is_rational), []).append(k)
     for (_, rational), members in groups.items():
-        nets = np.stack([homogeneous_net(segments[k]) for k in members])
+        nets = np.stack([homogeneous_net(pieces[k]) for k in members])
         bounds[members] = net_second_derivative_bounds(nets, rational)[0]
     return bounds
 
 
 class GpuPrimitives:
-    """Primitive table + control points of one object on the GPU (``patches`` or curve ``segments``)."""
+    """Primitive table + control points of one object on the GPU (``patches`` or curve ``pieces``)."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.table: moderngl.Buffer | None = None
         self.points: moderngl.Buffer | None = None
-        self.segment_curves: moderngl.Buffer | None = None
+        self.piece_curves: moderngl.Buffer | None = None
         self.count = 0
         self.max_degree = 0
         self.bounds = np.zeros(0)
@@ -200,41 +194,45 @@ class GpuPrimitives:
         return curve_program_defines(self.max_degree)
 
     def update_object_curves(self, obj):
-        """Pack a curve object's curves: a hair batch's cubic spans, or the exact Bezier pieces of its curves.
+        """Pack a curve object's curves: a curve family's Bezier nets, or the exact Bezier pieces of its curves.
 
-        An expression curve (:class:`geometry.ParametricCurve`) has no control
-        points: it is returned, for the pipeline to evaluate through its
-        generated GLSL, and nothing is packed. Otherwise returns ``None``.
+        A curve with no Bezier form (``has_bezier_form`` False, a
+        :class:`geometry.NativeCurve`) has no control points: it is returned,
+        for the pipeline to evaluate through its own GLSL, and nothing is
+        packed. Otherwise returns ``None``.
         """
-        if isinstance(obj.geometry, geometry.HairStrands):
-            self.update_hair(obj.geometry)
+        if obj.family is not None:
+            self.update_nets(obj.family.to_bezier())
             return None
         curves = obj.curves()
-        if curves and isinstance(curves[0], geometry.ParametricCurve):
+        if curves and not curves[0].has_bezier_form:
             return curves[0]
         self.update_curves(curves)
         return None
 
-    def update_hair(self, strands) -> None:
-        """Pack a :class:`geometry.HairStrands` batch straight from its vectorized cubic spans."""
-        nets = strands.to_bezier_control_points()  # (n * spans, 4, 3), strand-major
-        count = nets.shape[0]
-        homogeneous = np.concatenate([nets, np.ones(nets.shape[:2] + (1,))], axis=-1).reshape(-1, 4)
-        table = np.stack([np.arange(count) * 4, np.full(count, 3), np.full(count, 3), np.zeros(count, int)], 1)
-        self.curve_of_piece = np.repeat(np.arange(len(strands), dtype=np.int32), strands.segments_per_strand)
-        self.segment_curves = _write(self.ctx, self.segment_curves, self.curve_of_piece.tobytes())
+    def update_nets(self, nets: geometry.BezierNets) -> None:
+        """Pack a curve family's equal-degree polynomial pieces straight from their stacked nets."""
+        count, size, dimension = nets.control_points.shape
+        homogeneous = np.zeros((count, size, 4))
+        homogeneous[..., :dimension] = nets.control_points
+        homogeneous[..., 3] = 1.0
+        table = np.stack([np.arange(count) * size, np.full(count, nets.degree), np.full(count, dimension),
+                          np.zeros(count, int)], 1)
+        self.curve_of_piece = nets.curve_of_piece.astype(np.int32)
+        self.piece_curves = write_buffer(self.ctx, self.piece_curves, self.curve_of_piece.tobytes())
         self.is_patches = False
-        self._store(PackedPrimitives(table.astype(np.int32), homogeneous.astype(np.float32), 3, 3), [])
-        self.bounds = net_second_derivative_bounds(homogeneous.reshape(count, 4, 1, 4), False)[0]
+        self._store(PackedPrimitives(table.astype(np.int32), homogeneous.reshape(-1, 4).astype(np.float32),
+                                     dimension, nets.degree), [])
+        self.bounds = net_second_derivative_bounds(homogeneous.reshape(count, size, 1, 4), False)[0]
 
     def update_curves(self, curves) -> None:
         """Pack the exact Bezier pieces of ``curves`` (one object's)."""
         layout = curve_layout(curves)
-        packed = pack_segments(layout.pieces)
+        packed = pack_pieces(layout.pieces)
         self.is_patches = False
         counts = np.diff(np.append(layout.first_piece, len(layout.pieces)))
         self.curve_of_piece = np.repeat(np.arange(len(curves), dtype=np.int32), counts)
-        self.segment_curves = _write(self.ctx, self.segment_curves, self.curve_of_piece.tobytes())
+        self.piece_curves = write_buffer(self.ctx, self.piece_curves, self.curve_of_piece.tobytes())
         self._store(packed, layout.pieces)
         self.bounds = curve_bend_bounds(layout.pieces)
 
@@ -245,8 +243,8 @@ class GpuPrimitives:
         self._store(pack_patches(patches), patches)
 
     def _store(self, packed, pieces) -> None:
-        self.table = _write(self.ctx, self.table, np.ascontiguousarray(packed.table, dtype=np.int32).tobytes())
-        self.points = _write(self.ctx, self.points,
+        self.table = write_buffer(self.ctx, self.table, np.ascontiguousarray(packed.table, dtype=np.int32).tobytes())
+        self.points = write_buffer(self.ctx, self.points,
                              np.ascontiguousarray(packed.control_points, dtype=np.float32).tobytes())
         self.count = packed.count
         self.max_degree = packed.max_degree
@@ -284,35 +282,20 @@ class GpuPrimitives:
         return math.ceil(best)
 
     def bind(self) -> None:
-        self.table.bind_to_storage_buffer(0)
-        self.points.bind_to_storage_buffer(1)
-        if self.segment_curves is not None:
-            self.segment_curves.bind_to_storage_buffer(SEGMENT_CURVE_BINDING)
+        self.table.bind_to_storage_buffer(PRIMITIVES_BINDING)
+        self.points.bind_to_storage_buffer(CONTROL_POINTS_BINDING)
+        if self.piece_curves is not None:
+            self.piece_curves.bind_to_storage_buffer(PIECE_CURVE_BINDING)
 
     def release(self) -> None:
-        for buffer in (self.table, self.points, self.segment_curves):
+        for buffer in (self.table, self.points, self.piece_curves):
             if buffer is not None:
                 buffer.release()
-        self.table = self.points = self.segment_curves = None
-
-
-def parametric_segments(curve, tolerance: float) -> int:
-    """Uniform segments in ``t`` that keep an expression curve within ``tolerance`` (object units).
-
-    The chord of a piece of parameter length ``h`` deviates from the curve by
-    at most ``h^2 / 8 max|C''|``; with ``max|C''|`` from 512 samples (times
-    1.25 for what falls between them), ``N = ceil((b - a) sqrt(max|C''| / (8 tol)))``.
-    """
-    lo, hi = curve.domain
-    t = np.linspace(lo, hi, 512)
-    second = float(np.linalg.norm(curve.derivative(t, 2), axis=-1).max()) * 1.25
-    return max(1, math.ceil((hi - lo) * math.sqrt(second / (8.0 * tolerance)))) if second > 0 else 1
+        self.table = self.points = self.piece_curves = None
 
 
 def parametric_source(curve, main: str):
-    """A shader stage for an expression curve: the curve's GLSL (``parametric_position`` etc.)
-    followed by the render stage file ``main`` (``render/parametric.tese`` or ``.comp``)."""
-    from curvepatch import shaders
-
-    text = "#version 430\n" + curve.glsl("parametric") + f'\n#include "{main}"\n'
-    return shaders.preprocess(text, name=f"<{main} for {curve!r}>")
+    """The package shader ``main`` (``tess/parametric.tese``, ``compute/mesh_parametric.comp``) for an
+    expression curve: its generated GLSL (:meth:`geometry.NativeCurve.glsl`, ``parametric_position``
+    etc.) as the loader's prelude, as :class:`renderer.gpu.evaluator.GpuEvaluator` builds its kernel."""
+    return shaders.load(main, prelude=curve.glsl(), prelude_name=f"<{curve!r}>")

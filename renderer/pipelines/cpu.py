@@ -5,9 +5,9 @@ Curves: every exact Bezier piece (``to_bezier()``) is flattened adaptively
 ``tolerance_px`` pixels at the object's nearest depth, and the polyline goes
 up with exact tangents. Surfaces: the patches tessellate crack-free
 (:meth:`geometry.PatchSet.tessellate` with the same tolerance) into a mesh
-with exact normals. Both are redone only when the camera's scale moves the
-tolerance outside ``[0.5, 1]`` of what was built, or the uniform level
-changes. In uniform mode each piece, span and patch edge gets the
+with exact normals. Both are redone only when the wanted tolerance leaves
+what was built for (:meth:`~renderer.pipelines.planning.Density.covers`), or
+the uniform level changes. In uniform mode each piece, span and patch edge gets the
 tessellation pipeline's uniform count of equal parameter steps.
 """
 
@@ -18,9 +18,11 @@ import numpy as np
 from curvepatch import geometry
 from curvepatch.geometry.tessellate import net_segment_counts
 
-from curvepatch.renderer.scene.overlays import to_3d
-from curvepatch.renderer.pipelines.base import (CurveDrawable, Density, FrameState, LineBatch, MeshBatch, Pipeline, PlannedDrawable, SurfaceDrawable,
-                   mesh_records, polyline_vertices)
+from curvepatch.renderer.pipelines.batches import (LineBatch, MeshBatch, line_records, mesh_records, polyline_vertices,
+                                                   strip_line_indices)
+from curvepatch.renderer.pipelines.drawables import CurveDrawable, Pipeline, SurfaceDrawable
+from curvepatch.renderer.pipelines.frame import FrameState
+from curvepatch.renderer.pipelines.planning import Density, PlannedDrawable
 from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives
 
 #: The cpu pipeline's cap on segments per hair span; a span with no screen-space bound (a control point at or
@@ -39,37 +41,28 @@ def hair_screen_counts(nets: np.ndarray, frame: FrameState, model: np.ndarray, t
     return np.clip(np.ceil(counts), 1, HAIR_MAX_SEGMENTS).astype(np.int64)
 
 
-def hair_records(nets: np.ndarray, strand_count: int, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Records and GL_LINES indices of hair strands, vectorized over all spans.
+def family_records(nets: geometry.BezierNets, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Stroke records (:func:`batches.line_records`) and GL_LINES indices of a curve family, vectorized over
+    all its pieces.
 
-    ``nets``: the strands' cubic spans ``(strand_count * spans, 4, 3)``,
-    strand-major (:meth:`geometry.HairStrands.to_bezier_control_points`);
-    ``counts``: segments per span (:func:`hair_screen_counts`, or uniform).
-    Points from the Bernstein basis, tangents from the hodograph.
+    ``nets``: the family's Bezier pieces grouped by curve
+    (:meth:`geometry.CurveFamily.to_bezier`); ``counts``: segments per piece
+    (:func:`hair_screen_counts`, or uniform). Points and tangents from the
+    Bernstein basis of the pieces' degree and its derivative.
     """
-    spans = nets.shape[0] // strand_count
-    first = (np.arange(counts.size) % spans) == 0  # a strand's first span keeps its t = 0 sample
-    samples = counts + first  # later spans start where the previous one ended
+    control, degree = nets.control_points, nets.degree
+    first = nets.first_pieces()  # a curve's first piece keeps its t = 0 sample
+    samples = counts + first  # later pieces start where the previous one ended
     span_of = np.repeat(np.arange(counts.size), samples)
     offset = np.arange(span_of.size) - np.repeat(np.cumsum(samples) - samples, samples)
     t = (offset + (~first)[span_of]) / counts[span_of]
-    basis = np.stack([(1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t ** 2 * (1 - t), t ** 3], axis=1)
-    points = np.einsum("sk,skd->sd", basis, nets[span_of])
-    hodograph = 3.0 * np.diff(nets, axis=1)
-    quadratic = np.stack([(1 - t) ** 2, 2 * t * (1 - t), t ** 2], axis=1)
-    tangents = np.einsum("sk,skd->sd", quadratic, hodograph[span_of])
-    strand_of = span_of // spans
-    per_strand = np.bincount(strand_of, minlength=strand_count)
-    start = np.cumsum(per_strand) - per_strand
-    local = np.arange(span_of.size) - start[strand_of]
-    record = np.zeros((span_of.size, 8), dtype=np.float32)
-    record[:, :3] = points
-    record[:, 3] = local / (per_strand[strand_of] - 1)  # 0 and 1 at each strand's ends only
-    record[:, 4:7] = tangents
-    record[:, 7] = strand_of.astype(np.int32).view(np.float32)
-    starts = np.nonzero(local < per_strand[strand_of] - 1)[0]
-    indices = np.stack([starts, starts + 1], axis=1).reshape(-1).astype(np.int32)
-    return record, indices
+    points = np.einsum("sk,skd->sd", geometry.bernstein(degree, t), control[span_of])
+    tangents = np.einsum("sk,skd->sd", geometry.bernstein_derivative(degree, t), control[span_of])
+    strand_of = nets.curve_of_piece[span_of]
+    per_strand = np.bincount(strand_of, minlength=nets.curve_count)
+    local = np.arange(span_of.size) - (np.cumsum(per_strand) - per_strand)[strand_of]
+    along = local / (per_strand[strand_of] - 1)  # 0 and 1 at each strand's ends only
+    return line_records(points, along, tangents, strand_of), strip_line_indices(per_strand)
 
 
 def _piece_parameters(piece, density: Density) -> np.ndarray:
@@ -88,59 +81,49 @@ def _parametric_points(curve, density: Density) -> np.ndarray:
 
 
 def curve_records(curves, density: Density) -> tuple[np.ndarray, np.ndarray]:
-    """Vertex records and GL_LINES indices of the tessellated curves (see :func:`base.polyline_vertices`)."""
-    records, indices, base = [], [], 0
+    """Stroke records (:func:`batches.line_records`) and GL_LINES indices of the tessellated curves: each
+    exact Bezier piece sampled at :func:`_piece_parameters`, with exact tangents; an expression curve (no
+    Bezier form) as a polyline with chord tangents."""
+    records, lengths = [], []
     for index, curve in enumerate(curves):
-        if isinstance(curve, geometry.ParametricCurve):
-            # No Bezier form: tangents from the chords.
-            record, index_pairs = polyline_vertices([_parametric_points(curve, density)], [index])
-            records.append(record)
-            indices.append(index_pairs + base)
-            base += record.shape[0]
-            continue
-        pieces = curve.to_bezier()
-        for k, piece in enumerate(pieces):
-            t = _piece_parameters(piece, density)
-            if k:
-                t = t[1:]  # the previous piece ended here
-            point = to_3d(piece.evaluate(t))
-            tangent = to_3d(piece.derivative(t, 1))
-            record = np.zeros((t.size, 8), dtype=np.float32)
-            record[:, :3] = point
-            record[:, 3] = (k + t) / len(pieces)  # 0 and 1 exactly at the curve's ends only
-            record[:, 4:7] = tangent
-            record[:, 7] = np.array([index], dtype=np.int32).view(np.float32)[0]
-            records.append(record)
-        n = sum(r.shape[0] for r in records) - base
-        segment = np.arange(n - 1, dtype=np.int32) + base
-        indices.append(np.stack([segment, segment + 1], axis=1).reshape(-1))
-        base += n
-    return np.concatenate(records), np.concatenate(indices)
+        if not curve.has_bezier_form:
+            record, _ = polyline_vertices([_parametric_points(curve, density)], [index])
+        else:
+            pieces = curve.to_bezier()
+            # Each piece after the first starts where the previous one ended.
+            parameters = [t if k == 0 else t[1:] for k, t in
+                          enumerate(_piece_parameters(piece, density) for piece in pieces)]
+            points = np.concatenate([piece.evaluate(t) for piece, t in zip(pieces, parameters)])
+            tangents = np.concatenate([piece.derivative(t, 1) for piece, t in zip(pieces, parameters)])
+            along = np.concatenate([(k + t) / len(pieces) for k, t in enumerate(parameters)])  # 0, 1 at the ends
+            record = line_records(points, along, tangents, index)
+        records.append(record)
+        lengths.append(record.shape[0])
+    return np.concatenate(records), strip_line_indices(lengths)
 
 
 class CpuCurves(PlannedDrawable, CurveDrawable):
     def __init__(self, pipeline: "CpuPipeline", obj):
         self.pipeline = pipeline
         self.batch = LineBatch(pipeline.ctx, pipeline.programs.lines)
-        self.updated(obj)
+        self.update(obj)
 
-    def updated(self, obj) -> "CpuCurves":
+    def update(self, obj) -> None:
         self.obj = obj
-        if isinstance(obj.geometry, geometry.HairStrands):
-            self.piece_count = len(obj.geometry) * obj.geometry.segments_per_strand
+        if obj.family is not None:
+            self.piece_count = obj.family.piece_count
         else:
-            self.piece_count = sum(1 if isinstance(c, geometry.ParametricCurve) else len(c.to_bezier())
-                                   for c in obj.curves())
+            self.piece_count = sum(len(c.to_bezier()) if c.has_bezier_form else 1 for c in obj.curves())
         self.invalidate()
-        return self
 
     def build(self, density: Density, frame: FrameState) -> None:
-        strands = self.obj.geometry
-        if isinstance(strands, geometry.HairStrands):
-            nets = strands.to_bezier_control_points()
-            counts = np.full(nets.shape[0], density.level, dtype=np.int64) if density.level is not None else \
-                hair_screen_counts(nets, frame, self.obj.transform.matrix(), density.tolerance_px(frame, self.obj))
-            records, indices = hair_records(nets, len(strands), counts)
+        family = self.obj.family
+        if family is not None:
+            nets = family.to_bezier()
+            counts = np.full(nets.count, density.level, dtype=np.int64) if density.level is not None else \
+                hair_screen_counts(nets.control_points, frame, self.obj.transform.matrix(),
+                                   density.tolerance_px(frame, self.obj))
+            records, indices = family_records(nets, counts)
         else:
             records, indices = curve_records(self.obj.curves(), density)
         self.batch.set_records(records, indices)
@@ -160,9 +143,9 @@ class CpuSurface(PlannedDrawable, SurfaceDrawable):
         self.batch = MeshBatch(pipeline.ctx, pipeline.programs.mesh(curvature))
         # The curvature colour evaluates the patches per pixel from their control points.
         self.primitives = GpuPrimitives(pipeline.ctx) if curvature else None
-        self.updated(obj)
+        self.update(obj)
 
-    def updated(self, obj) -> "CpuSurface":
+    def update(self, obj) -> None:
         self.obj = obj
         patches = obj.patches()
         self.patch_set = geometry.PatchSet(patches)
@@ -170,7 +153,6 @@ class CpuSurface(PlannedDrawable, SurfaceDrawable):
         if self.primitives is not None:
             self.primitives.update_patches(patches)
         self.invalidate()
-        return self
 
     def build(self, density: Density, frame: FrameState) -> None:
         counts = density.patch_counts(self.patch_set)
