@@ -47,7 +47,7 @@ class Pipeline:
     uniform mode splits above it, with the same counts in every pipeline.
     """
 
-    name = "base"
+    name = ""  # the key of each pipeline in PIPELINE_CLASSES
 
     def __init__(self, ctx: moderngl.Context, programs: Programs):
         self.ctx = ctx
