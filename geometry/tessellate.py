@@ -440,7 +440,9 @@ def net_segment_counts(nets, tolerance: float, patches: bool, projection=None, v
     numerators = np.full((count, 6 if patches else 1), np.nan)
     for flag in (False, True):
         rows = np.nonzero(bounded & (rational == flag))[0]
-        if rows.size:
+        if rows.size == count:
+            numerators[:] = _net_numerators(level, flag, patches)
+        elif rows.size:
             numerators[rows] = _net_numerators(level[rows], flag, patches)
     counts = np.sqrt(numerators / tolerance)
     return counts if patches else counts[:, 0]
@@ -465,15 +467,15 @@ def _item_counts(item, tolerance, patches: bool, projection, viewport) -> np.nda
     return whole_counts(counts)
 
 
-def net_curve_count(segment, tolerance: float, projection=None, viewport=None) -> int:
+def net_curve_count(piece, tolerance: float, projection=None, viewport=None) -> int:
     """The GPU control stage's segment count of one Bezier curve piece (:func:`net_segment_counts`, rounded up).
 
     ``projection``: the 4x4 ``projection @ view @ model`` matrix and
     ``viewport`` ``(width, height)``; then ``tolerance`` is in pixels.
     """
-    if not isinstance(segment, BezierCurve):
-        raise GeometryError(f"segment: expected a BezierCurve, got {type(segment).__name__}; use its to_bezier() pieces")
-    return int(_item_counts(segment, tolerance, False, projection, viewport))
+    if not isinstance(piece, BezierCurve):
+        raise GeometryError(f"piece: expected a BezierCurve, got {type(piece).__name__}; use a curve's to_bezier() pieces")
+    return int(_item_counts(piece, tolerance, False, projection, viewport))
 
 
 def net_patch_counts(patch, tolerance: float, projection=None, viewport=None) -> tuple[np.ndarray, np.ndarray]:
