@@ -27,6 +27,11 @@ An HTML comment on the line before a fence (blank lines between are allowed) ann
   README's test command, which must be a line of ``.ci/run`` verbatim (CI runs it);
 * ``<!-- docs-test: gpu -->``: a shell block that needs a real GPU and a network (it makes its
   own venv). Each line must name a script of the repository that ``bash -n`` accepts.
+
+Commands quoted in prose are checked without running them: every ``python -m curvepatch...``
+names a runnable module, and every `` `curvepatch ...` `` parses with the real command line
+(a synopsis with ``[...]`` or placeholders: its subcommand and options exist). No doc points
+at ``../shared``.
 """
 
 from __future__ import annotations
@@ -181,6 +186,46 @@ def test_every_python_m_command_names_a_runnable_module(where, module):
     assert spec is not None, f"{where}: no module {module}"
     if spec.submodule_search_locations is not None:  # a package runs its __main__
         assert importlib.util.find_spec(f"{module}.__main__") is not None, f"{where}: {module} has no __main__"
+
+
+def _inline_cli_commands() -> list[tuple[str, str]]:
+    found = []
+    for path in DOCS:
+        for line_number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            for command in re.findall(r"`(curvepatch [^`]*)`", line):
+                found.append((f"{path.relative_to(ROOT)}:{line_number}", command))
+    return found
+
+
+@pytest.fixture(scope="module")
+def cli_parsers():
+    """The ``curvepatch`` parser and its subcommands' parsers by name."""
+    import argparse
+
+    from curvepatch.renderer.cli.main import build_parser
+
+    parser = build_parser()
+    commands = next(action for action in parser._actions if isinstance(action, argparse._SubParsersAction))
+    return parser, commands.choices
+
+
+@pytest.mark.parametrize(("where", "command"), _inline_cli_commands(), ids=lambda value: value)
+def test_every_inline_curvepatch_command_parses(where, command, cli_parsers, capsys):
+    """A command quoted in prose names a real subcommand and options: a concrete one parses as
+    written; a synopsis (``[...]``, ``|``, ``...`` or UPPERCASE placeholders) names only real options."""
+    parser, commands = cli_parsers
+    words = command.split()[1:]
+    assert words[0] in commands, f"{where}: no subcommand {words[0]!r} in {command!r}"
+    synopsis = re.search(r"[\[\]|]|\.\.\.", command) or any(w.strip("[].,|").isupper() for w in words)
+    if synopsis:
+        known = set(commands[words[0]]._option_string_actions)
+        options = set(re.findall(r"(?<![\w-])(--?[a-z][\w-]*)", command))
+        assert options <= known, f"{where}: {command!r}: no options {sorted(options - known)}"
+        return
+    try:
+        parser.parse_args(words)
+    except SystemExit:
+        pytest.fail(f"{where}: {command!r} does not parse: {capsys.readouterr().err.strip()}")
 
 
 # -- running blocks ---------------------------------------------------------------------
