@@ -50,11 +50,16 @@ class LoadContext:
 
 @dataclass(frozen=True)
 class Key:
-    """One key of an object kind: ``read(value, path, context) -> value`` and whether it is required."""
+    """One key of an object kind: ``read(value, path, context) -> value`` and whether it is required.
+
+    ``file_path``: the value is a file path relative to the scene file, so
+    saving the scene elsewhere re-expresses it relative to the new file.
+    """
 
     read: Callable[[Any, str, LoadContext], Any]
     required: bool = False
     doc: str = ""
+    file_path: bool = False
 
 
 def one_curve(built) -> list:
@@ -380,7 +385,8 @@ register(ObjectKind(
     "bspline", CURVE,
     {"control_points": Key(points_reader(2), True, "control points"),
      "degree": Key(integer_reader(minimum=1, maximum=15), doc="polynomial degree (default 3)"),
-     "knots": Key(numbers_reader(2), doc="non-decreasing knot vector of length n + degree + 2 (default clamped uniform)"),
+     "knots": Key(numbers_reader(2),
+                  doc="non-decreasing knot vector of length n + degree + 2 (default clamped uniform)"),
      "weights": Key(numbers_reader(), doc="one positive weight per control point: NURBS"),
      "closed": Key(boolean_reader, doc="periodic: the control polygon is a closed loop")},
     _bspline, "A B-spline or NURBS curve of any degree.",
@@ -442,7 +448,7 @@ register(ObjectKind(
     geometry.BSplineSurface))
 register(ObjectKind(
     "patch_set", SURFACE,
-    {"path": Key(_file_path, doc="patch file in the teapot text format, relative to the scene file"),
+    {"path": Key(_file_path, doc="patch file in the teapot text format, relative to the scene file", file_path=True),
      "model": Key(choice_reader(*geometry.TEA_SET), doc="a built-in model of Newell's tea set instead of a file")},
     _patch_set, "Bicubic patches from a file in the classic teapot text format, or a built-in model of the "
                 "tea set (teapot, teacup, teaspoon); either way oriented outward.",

@@ -18,8 +18,8 @@ Object kinds live in one table, :data:`renderer.scene.kinds.OBJECT_KINDS`:
 kind name -> the keys it takes (each with its reader), the constructor that
 builds the geometry from the validated values, what it draws as and what
 the overlays and the viewer may do with it. A scene keeps each object's validated JSON
-parameters, so :meth:`Scene.save` writes back exactly what was loaded (patch
-file paths re-expressed relative to the new file's directory).
+parameters, so :meth:`Scene.save` writes back exactly what was loaded (file
+paths, the keys marked :attr:`Key.file_path`, re-expressed relative to the new file's directory).
 """
 
 from __future__ import annotations
@@ -253,8 +253,9 @@ class SceneObject:
             out["name"] = self.name
         if self.label_json is not None:
             out["label"] = self.label_json
+        keys = self.object_kind.keys
         for key, value in self.params.items():
-            if key == "path" and base_dir is not None and self.context is not None:
+            if keys[key].file_path and base_dir is not None and self.context is not None:
                 value = _relative_path(self.context.base_dir / value, base_dir)
             out[key] = fields.to_json(value)
         transform = self.transform.to_json()
