@@ -337,12 +337,6 @@ class BezierNets:
         first[1:] = self.curve_of_piece[1:] != self.curve_of_piece[:-1]
         return first
 
-    def pieces(self) -> list["BezierCurve"]:
-        """The pieces as :class:`BezierCurve` objects, in order (one object per piece: for small families)."""
-        from .bezier import BezierCurve
-
-        return [BezierCurve(points) for points in self.control_points]
-
 
 class CurveFamily(abc.ABC):
     """Many curves of one kind held as one object (e.g. hair strands), drawn without a per-curve loop.
