@@ -254,8 +254,10 @@ def _workspace(tmp_path: Path) -> Path:
     work = tmp_path / "clone"
     work.mkdir()
     for entry in ROOT.iterdir():
-        if entry.name not in _NOT_LINKED and not entry.name.endswith(".egg-info"):
+        if entry.name not in _NOT_LINKED | {".venv"} and not entry.name.endswith(".egg-info"):
             (work / entry.name).symlink_to(entry)
+    # ``.venv/bin/...`` in a command is the environment running the tests, wherever it lives.
+    (work / ".venv").symlink_to(sys.prefix)
     return work
 
 
