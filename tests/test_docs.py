@@ -31,7 +31,7 @@ An HTML comment on the line before a fence (blank lines between are allowed) ann
 Commands quoted in prose are checked without running them: every ``python -m curvepatch...``
 names a runnable module, and every `` `curvepatch ...` `` parses with the real command line
 (a synopsis with ``[...]`` or placeholders: its subcommand and options exist). No doc points
-at ``../shared``.
+at the ``shared/`` folder beside the clone (a fresh clone has none).
 """
 
 from __future__ import annotations
@@ -167,8 +167,8 @@ def test_json_blocks_parse(block):
 @pytest.mark.parametrize("path", DOCS, ids=lambda path: str(path.relative_to(ROOT)))
 def test_docs_read_nothing_outside_the_repository(path):
     lines = path.read_text(encoding="utf-8").splitlines()
-    outside = [number for number, line in enumerate(lines, 1) if "../shared" in line]
-    assert not outside, f"{path.relative_to(ROOT)}: lines {outside} point outside the repository (../shared)"
+    outside = [number for number, line in enumerate(lines, 1) if re.search(r"(\.\./|^|[\s(`'\"])shared/", line)]
+    assert not outside, f"{path.relative_to(ROOT)}: lines {outside} point outside the repository (shared/)"
 
 
 def _inline_modules() -> list[tuple[str, str]]:
