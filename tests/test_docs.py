@@ -11,9 +11,9 @@ Fenced blocks, by their language:
 Each block runs in a fresh temporary folder that holds a link to the repository's other
 entries (``examples/``, ``.venv/``, ``README.md`` ...; not the package sources, tests or
 docs), so a block reads repo-relative paths as from the clone's root and the files it writes
-land in the temporary folder; a block that leaves a new file in the clone fails. ``CURVEPATCH_DOCS_SMOKE=1`` is set, which the
-benchmark modules and ``curvepatch bench`` honour with their shortest run (the same code,
-smallest sizes and fewest repetitions).
+land in the temporary folder; a block that leaves a new file in the clone fails.
+``CURVEPATCH_DOCS_SMOKE=1`` is set, which the benchmark modules and ``curvepatch bench`` honour
+with their shortest run (the same code, smallest sizes and fewest repetitions).
 
 An HTML comment on the line before a fence (blank lines between are allowed) annotates it:
 
@@ -43,6 +43,7 @@ import re
 import shlex
 import subprocess
 import sys
+import textwrap
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,7 +62,8 @@ ANNOTATIONS = {"continues", "install", "gpu"}
 #: Seconds one block may run (the benchmark commands run their smoke size here).
 BLOCK_TIMEOUT = 180
 
-_FENCE = re.compile(r"^```(\S*)\s*$")
+#: An opening fence, indented or not; its language is the first word of the info string.
+_FENCE = re.compile(r"^\s*```\s*(\S*)")
 _ANNOTATION = re.compile(r"^<!--\s*docs-test:\s*(\S+)\s*-->\s*$")
 #: Top-level folders and files of the repository that are not linked into a block's folder:
 #: the package sources (a block imports ``curvepatch``, never ``geometry`` from the cwd), the
@@ -123,7 +125,8 @@ def parse(path: Path) -> list[Block]:
             before -= 1
         if before >= 0 and (found := _ANNOTATION.match(lines[before].strip())):
             annotation = found.group(1)
-        block = Block(path, start + 1, match.group(1), lines[start + 1 : index], annotation)
+        body = textwrap.dedent("\n".join(lines[start + 1 : index])).split("\n") if index > start + 1 else []
+        block = Block(path, start + 1, match.group(1), body, annotation)
         if block.kind in ("python", "shell"):
             block.previous = last_runnable.get(block.kind)
             last_runnable[block.kind] = block
