@@ -88,7 +88,9 @@ def test_curve_derivatives_match_reference(gl_context, degree, seed, rational, o
         # Leibniz's quotient recursion: each order adds a factor n * (w_max / w_min) and k terms.
         scale *= (weights.max() / weights.min()) ** (order + 1) * degree**order * np.prod(np.arange(1, order + 1))
     else:
-        scale *= max(1.0, float(np.prod(np.arange(degree - order + 1, degree + 1))))  # n! / (n - k)!
+        # The k-th derivative is n! / (n - k)! times de Casteljau on k-th differences of the control points,
+        # which are up to 2^k times the points' size, and so is their float32 rounding.
+        scale *= 2.0**order * max(1.0, float(np.prod(np.arange(degree - order + 1, degree + 1))))
     assert np.abs(gpu - expected).max() <= BOUND * scale
 
 
