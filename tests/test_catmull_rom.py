@@ -1,6 +1,6 @@
-"""Catmull-Rom splines: the seed's pyramid, its exact Bezier/Hermite forms, knots, ends, repeats.
+"""Catmull-Rom splines: the Barry-Goldman pyramid, its exact Bezier/Hermite forms, knots, ends, repeats.
 
-Oracles are independent of geometry/catmull_rom.py: the seed's three-step
+Oracles are independent of geometry/catmull_rom.py: the lecture's three-step (Barry-Goldman)
 formula written out per scalar below (evaluated with a complex step for exact
 derivatives), scipy's CubicHermiteSpline with tangents from the quadratic
 through three neighbours (numpy.polyfit), and geometric facts.
@@ -26,7 +26,7 @@ MODES = [
 
 
 def seed_pyramid(p, t_knots, t):
-    """The seed's steps 1-3 for one span: four points ``p``, four knots, scalar (maybe complex) ``t``."""
+    """The Barry-Goldman pyramid's steps 1-3 for one span: four points ``p``, four knots, scalar (maybe complex) ``t``."""
     t0, t1, t2, t3 = t_knots
 
     def line(a, b, ta, tb):
@@ -39,7 +39,7 @@ def seed_pyramid(p, t_knots, t):
 
 
 def complex_step_derivative(p, t_knots, t, h=1e-30):
-    """Exact first derivative of the seed pyramid (complex-step differentiation)."""
+    """Exact first derivative of the Barry-Goldman pyramid (complex-step differentiation)."""
     return seed_pyramid(p, t_knots, t + 1j * h).imag / h
 
 
@@ -122,7 +122,7 @@ def test_pyramid_matches_seed_formula_and_bezier_form(parameterization, mode):
     # The default Horner path (Taylor form of each span) is the same cubic.
     np.testing.assert_allclose(curve.evaluate(t), pyramid, atol=tol)
     np.testing.assert_allclose(curve.evaluate(t, method="horner"), pyramid, atol=tol)
-    # The seed's formula on the span that contains each t.
+    # The pyramid's formula on the span that contains each t.
     bounds = np.array([w[1][1] for w in windows] + [windows[-1][1][2]])
     which = np.clip(np.searchsorted(bounds, t, side="right") - 1, 0, len(windows) - 1)
     seed = np.array([seed_pyramid(*windows[k], tk) for k, tk in zip(which, t)])
@@ -356,7 +356,7 @@ def test_shapes_dimensions_and_inherited_contract():
     np.testing.assert_allclose(polyline[[0, -1]], points[[0, -1]], atol=1e-15)
 
 
-# -- the seed's claim: centripetal knots avoid cusps and self-intersections ----------
+# -- the lecture's claim: centripetal knots avoid cusps and self-intersections ----------
 
 def segments_cross(polyline):
     """True if two non-adjacent edges of the polyline properly intersect."""

@@ -261,7 +261,7 @@ def test_chord_distance_bound_closed_forms():
     assert sagitta <= chord_distance_bound(CURVES["quarter circle"]) <= 1.01 * sagitta
     assert chord_distance_bound(CURVES["point"]) == 0.0
     assert chord_distance_bound(BezierCurve([[0, 0], [1, 1]], [1.0, 3.0])) <= 1e-15
-    # The seed's w1 = 0 quadratic is its straight chord at uneven speed: every sample is on the chord, so
+    # The lecture's w1 = 0 rational quadratic is its straight chord at uneven speed: every sample is on the chord, so
     # only the remainder term is left, and it shrinks as h^2 (16x the samples: 256x smaller).
     straight = CURVES["w1 = 0"]
     assert chord_distance_bound(straight, 256) <= chord_distance_bound(straight) / 250

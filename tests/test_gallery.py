@@ -86,7 +86,7 @@ def test_cycloid_pixels_lie_on_the_closed_form_curve(written):
     pixels = np.asarray(Image.open(out / "cycloid.png").convert("RGB"), dtype=np.float64)
     view = json.loads((out / "index.json").read_text())[0]["panels"][0]
     scale, (ox, oy) = view["scale"], view["offset"]
-    # the seed's cycloid, computed here directly (not through geometry), projected to pixels
+    # the lecture's cycloid, computed here directly (not through geometry), projected to pixels
     t = np.linspace(0.0, 2 * np.pi, 6001)
     curve_px = np.stack([ox + scale * (t - np.sin(t)), oy - scale * (1 - np.cos(t))], axis=1)
 

@@ -159,7 +159,7 @@ def test_light_simplification():
     assert curve.derivative_expressions(1) == ("3", "1", "1")
     assert curve.derivative_expressions(2) == ("0", "0", "0")
     cycloid = ParametricCurve.preset("cycloid")
-    assert cycloid.derivative_expressions(1) == ("1 - cos(t)", "sin(t)")  # the seed's tangent
+    assert cycloid.derivative_expressions(1) == ("1 - cos(t)", "sin(t)")  # the cycloid's tangent, as derived in the lecture
     assert cycloid.derivative_expressions(2) == ("sin(t)", "cos(t)")
 
 

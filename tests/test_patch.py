@@ -83,7 +83,7 @@ def test_seed_bicubic_formula_and_corner_interpolation():
     patch = random_patch(rng, 3, 3)
     net = patch.control_net
     s, t = 0.3, 0.8
-    b = lambda x: np.array([(1 - x) ** 3, 3 * x * (1 - x) ** 2, 3 * x**2 * (1 - x), x**3])  # the seed's basis
+    b = lambda x: np.array([(1 - x) ** 3, 3 * x * (1 - x) ** 2, 3 * x**2 * (1 - x), x**3])  # the cubic Bernstein basis written out
     expected = sum(b(s)[i] * b(t)[j] * net[i, j] for i in range(4) for j in range(4))
     np.testing.assert_allclose(patch(s, t), expected, atol=1e-15)
     for u, v, corner in ((0, 0, net[0, 0]), (0, 1, net[0, 3]), (1, 0, net[3, 0]), (1, 1, net[3, 3])):

@@ -1,4 +1,4 @@
-"""Quaternion, slerp and reflect against scipy's Rotation/Slerp and the seed's derivations."""
+"""Quaternion, slerp and reflect against scipy's Rotation/Slerp and the lecture's derivations (quaternions as scalar + vector, reflections)."""
 
 from __future__ import annotations
 
@@ -66,7 +66,7 @@ def test_scalar_multiplication_addition_and_inverse():
     np.testing.assert_allclose((q.inverse() * q).as_array(), [1, 0, 0, 0], atol=1e-15)
     assert q.normalized().norm() == pytest.approx(1.0, abs=1e-15)
     assert q.dot(q) == pytest.approx(q.norm() ** 2)
-    # pure vectors: v v = -|v|^2, v^-1 = -v / |v|^2 (the seed's notable properties)
+    # pure vectors: v v = -|v|^2, v^-1 = -v / |v|^2 (the lecture's notable properties of pure quaternions)
     v = Quaternion(0.0, 1.0, 2.0, 2.0)
     assert v * v == Quaternion(-9.0)
     np.testing.assert_allclose(v.inverse().as_array(), -v.as_array() / 9.0)
@@ -156,7 +156,7 @@ def test_from_matrix_rejects_non_rotations():
         Quaternion.from_matrix([[np.nan, 0, 0], [0, 1, 0], [0, 0, 1]])
 
 
-# -- reflections (the seed's derivation) --------------------------------------------------------
+# -- reflections (the lecture's derivation) --------------------------------------------------------
 @settings(max_examples=50, deadline=None)
 @given(vectors, vectors, st.floats(-3.0, 3.0))
 def test_two_reflections_compose_into_the_rotation(axis, point, angle):
@@ -164,14 +164,14 @@ def test_two_reflections_compose_into_the_rotation(axis, point, angle):
     x = np.array(point)
     u = x - (omega @ x) * omega  # "right"
     v = np.cross(omega, x)  # "up"
-    if np.linalg.norm(v) < 1e-3:  # x on the axis: the seed's frame degenerates
+    if np.linalg.norm(v) < 1e-3:  # x on the axis: the derivation's frame degenerates
         return
     f = v
     g = -math.sin(angle / 2) * u + math.cos(angle / 2) * v
     composed = reflect(g, reflect(f, x))
     expected = Rotation.from_rotvec(omega * angle).apply(x)
     np.testing.assert_allclose(composed, expected, atol=1e-9)
-    # and g f is -L^2 (cos(theta/2) + omega sin(theta/2)), as derived in the seed
+    # and g f is -L^2 (cos(theta/2) + omega sin(theta/2)), as derived in the lecture on reflections
     L2 = float(u @ u)
     gf = Quaternion.from_scalar_vector(0, g) * Quaternion.from_scalar_vector(0, f)
     expected_q = Quaternion.from_axis_angle(omega, angle) * (-L2)
