@@ -111,8 +111,7 @@ def _replan_seconds(offscreen, camera) -> float | None:
     when the view comes closer than their margin; ``None`` for the tessellation pipeline (nothing planned)."""
     from curvepatch.renderer.pipelines.planning import PlannedDrawable
 
-    planned = [drawable for item in offscreen.renderer._items for drawable in (item.curves, item.surface)
-               if isinstance(drawable, PlannedDrawable)]
+    planned = [drawable for drawable in offscreen.renderer.drawables() if isinstance(drawable, PlannedDrawable)]
     if not planned:
         return None
     for drawable in planned:

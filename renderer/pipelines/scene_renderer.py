@@ -162,6 +162,10 @@ class SceneRenderer:
         item.caption_points = caption_points(obj, item.overlays) if obj.label is not None else None
         item.revision = obj.revision
 
+    def drawables(self) -> list:
+        """The curve and surface drawables of every synced object, in scene order (objects without one skip)."""
+        return [drawable for item in self._items for drawable in (item.curves, item.surface) if drawable is not None]
+
     def release(self) -> None:
         for item in self._items:
             item.release()
