@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .validation import GeometryError, as_float_array, as_instances, as_int_array, require_finite
+from . import files
 from .files import write_atomic
 
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])
@@ -29,11 +30,9 @@ _PLY_TYPES = {
 
 
 def read_bytes(path, what: str) -> bytes:
-    """The contents of ``path``; a missing or unreadable file is a GeometryError."""
-    try:
-        return Path(path).read_bytes()
-    except OSError as exc:
-        raise GeometryError(f"{path}: cannot read the {what} file ({exc.strerror or exc})") from None
+    """The contents of the mesh file ``path`` (:func:`geometry.files.read_bytes`: regular files only, at most
+    :data:`~geometry.files.MAX_MESH_BYTES`); anything else is a GeometryError."""
+    return files.read_bytes(path, what, files.MAX_MESH_BYTES)
 
 
 def _as_index_array(value, name: str, vertex_count: int) -> np.ndarray:

@@ -43,6 +43,9 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
             raise GeometryError(f"{source}:{number}: empty field in {content!r} (doubled or trailing separator)")
         return number, fields
 
+    #: Larger indices cannot be any file's vertex (and overflow the int64 index table).
+    _MAX_INDEX = 2**62
+
     def count_line(what: str) -> int:
         number, fields = next_line(what)
         if len(fields) != 1:
@@ -68,6 +71,8 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
         for k, field in enumerate(fields):
             try:
                 row.append(int(field))
+                if abs(row[-1]) > _MAX_INDEX:
+                    raise ValueError(field)
             except ValueError:
                 raise GeometryError(
                     f"{source}:{number}: patch {p + 1}, field {k + 1}: expected an integer vertex index, got {field!r}"
@@ -75,11 +80,14 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
         index_rows.append(row)
         index_lines.append(number)
     vertex_count = count_line("the vertex count")
-    vertices = np.empty((vertex_count, 3))
+    # Rows are collected as they are read (not preallocated from the count), so a count far beyond
+    # the file's length ends as "unexpected end of file" instead of allocating the announced table.
+    vertex_rows = []
     for k in range(vertex_count):
         number, fields = next_line(f"vertex line {k + 1} of {vertex_count} (x, y, z)")
         if len(fields) != 3:
             raise GeometryError(f"{source}:{number}: vertex {k + 1}: expected 3 coordinates, got {len(fields)}")
+        row = []
         for c, field in enumerate(fields):
             try:
                 value = float(field)
@@ -89,13 +97,15 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
                 ) from None
             if not np.isfinite(value):
                 raise GeometryError(f"{source}:{number}: vertex {k + 1}, {'xyz'[c]}: non-finite value {field!r}")
-            vertices[k, c] = value
+            row.append(value)
+        vertex_rows.append(row)
     if cursor < len(lines):
         number, content = lines[cursor]
         raise GeometryError(
             f"{source}:{number}: unexpected content {content[:40]!r} after the last vertex "
             f"(the file announced {vertex_count} vertices)"
         )
+    vertices = np.array(vertex_rows, dtype=np.float64).reshape(vertex_count, 3)
     indices = np.array(index_rows, dtype=np.int64)
     for p, (row, number) in enumerate(zip(indices, index_lines)):
         bad = np.flatnonzero((row < 1) | (row > vertex_count))

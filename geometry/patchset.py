@@ -20,8 +20,8 @@ import numpy as np
 
 from .validation import GeometryError, as_float_array, as_instances, as_int, as_int_array, require_finite
 from .bernstein import de_casteljau
-from .files import write_atomic
-from .mesh import Mesh, read_bytes
+from .files import read_bytes, write_atomic
+from .mesh import Mesh
 from .patch import BezierPatch
 from .surface import Surfaces
 from .patch_files import format_patch_text, parse_patch_text

@@ -50,6 +50,19 @@ def _fail(message: str) -> int:
     return 2
 
 
+def check_input_file(path: str, option: str) -> None:
+    """Refuse an input file argument that is missing or not a regular file (a directory, FIFO, device),
+    naming ``option`` and what the path is (SceneError)."""
+    from curvepatch.geometry.files import file_kind
+    from curvepatch.renderer.scene.scene import SceneError
+
+    kind = file_kind(path)
+    if kind == "missing":
+        raise SceneError(f"{option}: no such file {path!r}")
+    if kind is not None:
+        raise SceneError(f"{option}: {path!r} is {kind}, not a regular file")
+
+
 def _describe(scene) -> str:
     from curvepatch.renderer.scene.fields import plural
 
@@ -121,8 +134,7 @@ def run(args: argparse.Namespace) -> int:
         if args.scene:
             scene = Scene.load(args.scene)
         elif args.patches:
-            if not Path(args.patches).is_file():
-                raise SceneError(f"--patches: no such file {args.patches!r}")
+            check_input_file(args.patches, "--patches")
             scene = patch_file_scene(args.patches)
         else:
             scene = load_example(args.example or DEMO)

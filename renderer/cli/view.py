@@ -56,6 +56,7 @@ def _window_failure(error) -> str:
 
 def _load(args):
     """The scene, its file (watched and saved to) or None, and its display name."""
+    from curvepatch.renderer.cli.render import check_input_file
     from curvepatch.renderer.scene.builtin import DEMO, example_path, load_example, patch_file_scene
     from curvepatch.renderer.scene.scene import Scene, SceneError
 
@@ -66,8 +67,7 @@ def _load(args):
     if args.scene:
         return Scene.load(args.scene), Path(args.scene), Path(args.scene).stem
     if args.patches:
-        if not Path(args.patches).is_file():
-            raise SceneError(f"--patches: no such file {args.patches!r}")
+        check_input_file(args.patches, "--patches")
         return patch_file_scene(args.patches), None, Path(args.patches).stem
     name = args.example or DEMO
     example_path(name)

@@ -36,7 +36,8 @@ from typing import Any
 import numpy as np
 
 from curvepatch import geometry
-from curvepatch.geometry.files import write_atomic
+from curvepatch.geometry.files import read_text, write_atomic
+from curvepatch.geometry.validation import GeometryError
 
 from curvepatch.renderer.scene import fields
 from curvepatch.renderer.scene.camera import CameraSpec
@@ -514,11 +515,9 @@ class Scene:
         """Read a scene file; errors start with the file name and the JSON path."""
         path = Path(path)
         try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise SceneError(f"{path}: no such scene file") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise SceneError(f"{path}: cannot read the scene file ({exc})") from None
+            text = read_text(path, "scene")
+        except GeometryError as exc:
+            raise SceneError(str(exc)) from None
         return cls.loads(text, base_dir=path.parent, source=str(path))
 
     @classmethod
