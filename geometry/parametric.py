@@ -101,7 +101,7 @@ class ParametricCurve(NativeCurve):
 
     # -- presets -------------------------------------------------------------------------
     @classmethod
-    def preset(cls, name: str, **parameters) -> "ParametricCurve":
+    def preset(cls, name: str, /, **parameters) -> "ParametricCurve":
         """A named curve: ``cycloid``, ``circle``, ``ellipse``, ``lissajous``, ``helix``, ``epicycloid``.
 
         Keyword ``parameters`` override the preset's defaults (see

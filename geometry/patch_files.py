@@ -71,12 +71,13 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
         for k, field in enumerate(fields):
             try:
                 row.append(int(field))
-                if abs(row[-1]) > _MAX_INDEX:
-                    raise ValueError(field)
             except ValueError:
                 raise GeometryError(
                     f"{source}:{number}: patch {p + 1}, field {k + 1}: expected an integer vertex index, got {field!r}"
                 ) from None
+            if abs(row[-1]) > _MAX_INDEX:
+                raise GeometryError(f"{source}:{number}: patch {p + 1}, field {k + 1}: vertex index "
+                                    f"{field[:20]}... ({len(field)} digits) is out of range")
         index_rows.append(row)
         index_lines.append(number)
     vertex_count = count_line("the vertex count")

@@ -429,7 +429,18 @@ class CameraSpec:
             camera = replace(camera.fit(points, aspect, d.get("margin", 0.06 if two_d else 0.08)), **options)
         elif "near" not in d or "far" not in d:
             camera = _auto_clip(camera, points, d)
-        return camera
+        return require_finite_camera(camera)
+
+
+def require_finite_camera(camera: Camera) -> Camera:
+    """``camera`` when its pose and lens are finite with ``0 < near < far``, else a SceneError: a fit to
+    coordinates whose squares overflow, or clip planes beyond float64, ends here rather than as NaN pixels."""
+    lens = camera.lens
+    values = [*camera.eye, *camera.orientation.ravel(), camera.focus_distance, lens.near, lens.far, lens.height]
+    if not (all(math.isfinite(float(v)) for v in values) and 0.0 < lens.near < lens.far):
+        raise SceneError("camera: the fitted camera is not finite (eye, near and far planes); the scene's "
+                         "coordinates are too large or too far apart to frame")
+    return camera
 
 
 def _auto_clip(camera: Camera, points: np.ndarray, data: Mapping[str, Any]) -> Camera:

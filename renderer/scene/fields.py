@@ -21,8 +21,40 @@ import numpy as np
 from curvepatch.geometry.validation import as_int
 
 
+#: The largest magnitude a float64 holds; a JSON number beyond it is refused.
+MAX_NUMBER = float(np.finfo(np.float64).max)
+
+
 class SceneError(ValueError):
     """Invalid scene input; the message starts with the JSON path (or file) at fault."""
+
+
+#: Deepest nesting of JSON lists and objects a scene may have (a scene needs 7: objects, an object, a
+#: control net, its rows, a point); deeper input is refused before it is read, as it would exhaust the stack.
+MAX_NESTING_DEPTH = 64
+#: Most items one JSON list of a scene may hold (points, numbers, objects): reading is per item in Python.
+MAX_LIST_LENGTH = 100_000
+
+
+def check_nesting(value: Any, path: str = "scene") -> None:
+    """Raise :class:`SceneError` when lists/objects in ``value`` nest deeper than :data:`MAX_NESTING_DEPTH`
+    (iterative, so a deep value cannot exhaust the stack while it is checked)."""
+    stack = [(value, 1)]
+    while stack:
+        item, depth = stack.pop()
+        children = item.values() if isinstance(item, Mapping) else item if isinstance(item, (list, tuple)) else ()
+        for child in children:
+            if isinstance(child, (Mapping, list, tuple)):
+                if depth + 1 > MAX_NESTING_DEPTH:
+                    raise SceneError(f"{path}: lists and objects nest deeper than {MAX_NESTING_DEPTH} levels "
+                                     "(the limit of the scene format)")
+                stack.append((child, depth + 1))
+
+
+def check_length(value: Any, path: str, what: str = "items") -> None:
+    """Raise :class:`SceneError` when the list ``value`` holds more than :data:`MAX_LIST_LENGTH` items."""
+    if len(value) > MAX_LIST_LENGTH:
+        raise SceneError(f"{path}: {len(value)} {what} exceed the limit of {MAX_LIST_LENGTH} per list")
 
 
 def _kind(value: Any) -> str:
@@ -75,7 +107,12 @@ def number(value: Any, path: str, minimum: float | None = None, maximum: float |
     """A finite real number (booleans refused), optionally bounded; ``positive`` demands > 0."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise SceneError(f"{path}: expected a number, got {_kind(value)}")
-    result = float(value)
+    try:
+        result = float(value)
+    except OverflowError:  # a JSON integer of hundreds of digits
+        digits = int(int(value).bit_length() * math.log10(2)) + 1
+        raise SceneError(f"{path}: expected a finite number, got an integer of about {digits} digits "
+                         f"(larger than {MAX_NUMBER:.3g})") from None
     if not math.isfinite(result):
         raise SceneError(f"{path}: expected a finite number, got {result!r} (NaN and infinities are refused)")
     if positive and result <= 0:
@@ -119,6 +156,7 @@ def numbers_list(value: Any, path: str, length: int | None = None, min_length: i
         raise SceneError(f"{path}: expected a list of {what}, got {_kind(value)}")
     if length is not None and len(value) != length:
         raise SceneError(f"{path}: expected {length} {what}, got {len(value)}")
+    check_length(value, path, what)
     if len(value) < min_length:
         raise SceneError(f"{path}: expected at least {min_length} {what}, got {len(value)}")
     return np.array([number(item, join(path, i)) for i, item in enumerate(value)], dtype=np.float64)
@@ -148,6 +186,7 @@ def points(value: Any, path: str, min_count: int = 1, dimensions: Iterable[int] 
         raise SceneError(f"{path}: expected a list of points, got {_kind(value)}")
     if len(value) < min_count:
         raise SceneError(f"{path}: expected at least {min_count} point(s), got {len(value)}")
+    check_length(value, path, "points")
     dimensions = tuple(dimensions)
     rows = []
     for i, item in enumerate(value):
@@ -165,6 +204,7 @@ def point_grid(value: Any, path: str, min_rows: int = 1, min_columns: int = 1,
         raise SceneError(f"{path}: expected a grid (a list of rows of points), got {_kind(value)}")
     if len(value) < min_rows:
         raise SceneError(f"{path}: expected at least {min_rows} rows, got {len(value)}")
+    check_length(value, path, "rows")
     rows = []
     dimensions = tuple(dimensions)
     for i, row in enumerate(value):
