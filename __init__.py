@@ -20,7 +20,7 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(
         [
             # errors
-            "GeometryError", "DomainError",
+            "GeometryError", "DomainError", "ConvergenceWarning",
             # curves
             "Curve", "BezierCurve", "ParametricCurve", "HermiteCurve", "HermiteSpline", "CatmullRomSpline",
             "BSplineCurve", "KappaCurve", "HairStrands", "circle", "circular_arc", "nurbs_arc", "nurbs_circle",
@@ -37,7 +37,7 @@ _EXPORTS: dict[str, str] = {
     ),
     **dict.fromkeys(
         [
-            "Scene", "SceneError", "Camera", "render", "render_with_info", "save_png",
+            "Scene", "SceneError", "Camera", "render", "render_with_info", "render_turntable", "save_png",
             "create_context", "ContextError", "GpuEvaluator",
         ],
         "renderer",

@@ -23,7 +23,7 @@ from .quaternion import Quaternion, hamilton_product, reflect, slerp
 
 # -- splines: Catmull-Rom, B-spline/NURBS, kappa-curves --
 from .catmull_rom import CatmullRomSpline
-from .kappa import KappaCurve
+from .kappa import ConvergenceWarning, KappaCurve
 from .hair import HairStrands, hair_strands
 from .bspline import BSplineCurve, nurbs_arc, nurbs_circle, periodic_bspline
 from .knots import clamped_knots, de_boor, knot_domain, uniform_knots, validate_knots

@@ -58,6 +58,8 @@ returned with ``converged == False``.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .validation import GeometryError, as_int, as_parameter, as_point, as_points, positive_scalar
@@ -78,6 +80,10 @@ NEWTON_WATCHDOG = 1000.0
 NEWTON_PROBATION = 5
 #: Iteration cap of the safeguarded Newton solve of the cubic (bisection alone needs 53).
 _CUBIC_ITERATIONS = 100
+
+
+class ConvergenceWarning(UserWarning):
+    """An iterative solve stopped at its iteration cap before meeting its tolerance; the best iterate is kept."""
 
 
 def unit_interval_cubic_root(a, b, c, d, guess=None) -> np.ndarray:
@@ -654,7 +660,8 @@ class KappaCurve(Curve):
     (each plain iteration or Newton step counts one) and ``tolerance`` (the
     largest middle-point change of an iteration, relative to the points' RMS
     radius) stop the solve; reaching the cap is not an error: the best
-    iterate is kept and :attr:`converged` is False. ``accelerate=False``
+    iterate is kept, :attr:`converged` is False and a :class:`ConvergenceWarning`
+    says so (also after a warm re-solve: :meth:`moved`, :meth:`inserted`, :meth:`removed`). ``accelerate=False``
     runs the reference's plain iteration alone (see the module notes).
 
     The parameter ``s`` runs over ``[0, n_segments]``: the integer part picks
@@ -697,6 +704,11 @@ class KappaCurve(Curve):
             problem, c, lam, t, warm is None, self._max_iterations, self._tolerance, self._accelerate
         )
         self._final_step = step
+        if not self._converged:
+            warnings.warn(f"KappaCurve: stopped unconverged after {self._iterations} iterations (last step "
+                          f"{step:.3g} of the points' RMS radius, tolerance {self._tolerance:.3g}); the curve is "
+                          "the best iterate: raise max_iterations or tolerance, or space the points more evenly",
+                          ConvergenceWarning, stacklevel=3)
         starts, ends = problem.joins(c, lam)
         controls = problem.denormalize(np.stack([starts, c, ends], axis=1))
         self._controls = np.stack([controls.real, controls.imag], axis=-1)

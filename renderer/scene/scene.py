@@ -28,6 +28,7 @@ import functools
 import json
 import math
 import os
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,6 +59,11 @@ MAX_UNIFORM_LEVEL = 256
 SAMPLE_COUNTS = (1, 2, 4, 8)
 #: Largest image side accepted (pixels); larger sides are refused naming this limit.
 MAX_IMAGE_SIDE = 32768
+#: Most objects one scene may hold: each is validated and drawn on its own.
+MAX_OBJECTS = 10_000
+#: Largest magnitude of a world coordinate (an object's points after its transform): the GPU works in
+#: float32, whose squares and dot products of larger coordinates overflow.
+MAX_COORDINATE = 1e18
 
 
 COMMON_KEYS = ("type", "name", "label", "style", "transform", "visible")
@@ -163,7 +169,21 @@ class SceneObject:
     revision: int = 0
     path: str = "objects[?]"
     context: LoadContext | None = None
+    #: Built from a geometry object given in Python (:func:`geometry_object`): no scene-file parameters.
+    python_object: bool = False
     _patch_cache: tuple | None = field(default=None, repr=False, compare=False)
+
+    def __repr__(self) -> str:
+        name = f" {self.name!r}" if self.name is not None else ""
+        given = f", a Python {type(self.geometry).__name__}" if self.python_object else ""
+        hidden = ", hidden" if not self.visible else ""
+        return f"<SceneObject {self.path}: {self.kind}{name} ({self.category}{given}{hidden})>"
+
+    def _refuse_python_object(self, action: str) -> None:
+        if self.python_object:
+            raise SceneError(f"{self.path}: this {self.kind} was given as a Python {type(self.geometry).__name__}, "
+                             f"which has no scene-file parameters to {action}; add it as a dictionary "
+                             f"({{'type': '{self.kind}', ...}}) instead")
 
     @property
     def object_kind(self) -> ObjectKind:
@@ -221,14 +241,33 @@ class SceneObject:
         palette colour, and display changes such as a viewer's toggles), the
         name, the transform and the visibility stay as they are.
         """
+        self._refuse_python_object("update")
         kind = self.object_kind
         merged = {**{k: fields.to_json(v) for k, v in self.params.items()}, **{k: fields.to_json(v) for k, v in params.items()}}
         data = fields.mapping(merged, self.path, kind.keys, required=kind.required)
-        self.params, self.geometry = kind.read(data, self.path, self.context or LoadContext(Path.cwd()))
+        params, built = read_reporting(kind, data, self.path, self.context or LoadContext(Path.cwd()))
+        previous = self.params, self.geometry
+        self.params, self.geometry = params, built
+        try:
+            self.sample_points()  # the coordinate limit, before anything draws the new geometry
+        except SceneError:
+            self.params, self.geometry = previous
+            raise
         self.revision += 1
 
     def sample_points(self, count: int = 64) -> np.ndarray:
-        """World-space points on the object ``(N, 3)`` (for framing and bounds)."""
+        """World-space points on the object ``(N, 3)`` (for framing and bounds); a SceneError naming the
+        object when one is not finite or exceeds :data:`MAX_COORDINATE` in magnitude."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            points = self._sample_points(count)
+        largest = float(np.max(np.abs(points))) if points.size else 0.0
+        if not largest <= MAX_COORDINATE:
+            reason = "are not finite" if not math.isfinite(largest) else f"reach {largest:.3g}"
+            raise SceneError(f"{self.path}: its world coordinates (after the transform) {reason}, beyond the "
+                             f"limit of {MAX_COORDINATE:g}; scale the scene down")
+        return points
+
+    def _sample_points(self, count: int) -> np.ndarray:
         if self.family is not None:
             return self.transform.apply(self.family.frame_points())
         if self.is_curve:
@@ -249,6 +288,8 @@ class SceneObject:
         return self.transform.apply(np.concatenate(grids))
 
     def to_json(self, base_dir: Path | None = None) -> dict[str, Any]:
+        """The object as it appears in a scene file (file paths relative to ``base_dir``)."""
+        self._refuse_python_object("save")
         out: dict[str, Any] = {"type": self.kind}
         if self.name is not None:
             out["name"] = self.name
@@ -290,7 +331,59 @@ def build_object(value: Any, path: str, context: LoadContext, index: int) -> Sce
     kind_name = fields.string(value["type"], fields.join(path, "type"), OBJECT_KINDS)
     kind = OBJECT_KINDS[kind_name]
     data = fields.mapping(value, path, (*COMMON_KEYS, *kind.keys), required=kind.required)
-    params, built = kind.read(data, path, context)
+    params, built = read_reporting(kind, data, path, context)
+    return _dressed(kind_name, params, built, data, path, context, index)
+
+
+def geometry_object(value: Any, path: str, context: LoadContext, index: int,
+                    options: Mapping[str, Any] | None = None) -> SceneObject:
+    """A scene object drawing the geometry object ``value`` itself (a curve, patch, surface, patch set or
+    hair strands), as the first kind of :data:`OBJECT_KINDS` made of its class; ``options`` holds the
+    common keys (``name``, ``label``, ``style``, ``transform``, ``visible``) as in a scene file. Such an
+    object has no scene-file form: :meth:`SceneObject.to_json` and :meth:`SceneObject.update` refuse it."""
+    kind_name = kind_of(value, path)
+    data = fields.mapping(fields.to_json(dict(options or {})), path, COMMON_KEYS[1:])
+    return _dressed(kind_name, {}, value, data, path, context, index, python_object=True)
+
+
+def kind_of(value: Any, path: str = "object") -> str:
+    """The name of the first kind of :data:`OBJECT_KINDS` whose geometry classes (:attr:`ObjectKind.geometry`)
+    include ``value``'s class; SceneError naming ``path`` and the classes a scene takes when none does."""
+    for name, kind in OBJECT_KINDS.items():
+        if isinstance(value, kind.geometry):
+            return name
+    raise SceneError(f"{path}: expected a scene-object dictionary (with a 'type') or a geometry object "
+                     f"({', '.join(geometry_class_names())}), got {type(value).__name__}")
+
+
+def geometry_class_names() -> list[str]:
+    """Names of the geometry classes the kinds table is made of, in table order, each once."""
+    names: dict[str, None] = {}
+    for kind in OBJECT_KINDS.values():
+        classes = kind.geometry if isinstance(kind.geometry, tuple) else (kind.geometry,)
+        names.update(dict.fromkeys(c.__name__ for c in classes))
+    return list(names)
+
+
+def read_reporting(kind: ObjectKind, data: Mapping, path: str, context: LoadContext) -> tuple[dict[str, Any], Any]:
+    """:meth:`ObjectKind.read`, re-issuing each :class:`geometry.ConvergenceWarning` of the constructor with
+    the object's JSON ``path`` in front (``objects[2]: KappaCurve: stopped unconverged ...``)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", geometry.ConvergenceWarning)
+        result = kind.read(data, path, context)
+    for warning in caught:
+        if issubclass(warning.category, geometry.ConvergenceWarning):
+            warnings.warn(f"{path}: {warning.message}", geometry.ConvergenceWarning, stacklevel=3)
+        else:
+            warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
+    return result
+
+
+def _dressed(kind_name: str, params: dict[str, Any], built: Any, data: Mapping, path: str, context: LoadContext,
+             index: int, python_object: bool = False) -> SceneObject:
+    """The scene object of ``built`` with the common keys of ``data`` (style, transform, name, label,
+    visible) validated; ``index`` picks the palette colour of an object without an explicit one."""
+    kind = OBJECT_KINDS[kind_name]
     style_value = data.get("style", {})
     if isinstance(style_value, Mapping) and style_value.get("construction") not in (None, False) \
             and not kind.construction:
@@ -310,10 +403,13 @@ def build_object(value: Any, path: str, context: LoadContext, index: int) -> Sce
     name = fields.string(data["name"], fields.join(path, "name")) if "name" in data else None
     label = Label.from_json(data["label"], fields.join(path, "label")) if "label" in data else None
     visible = fields.boolean(data["visible"], fields.join(path, "visible")) if "visible" in data else True
-    return SceneObject(kind=kind_name, params=params, geometry=built, style=style,
-                       style_json=fields.to_json(dict(style_value)) if style_value else {}, name=name, label=label,
-                       label_json=fields.to_json(data["label"]) if "label" in data else None,
-                       transform=transform, visible=visible, path=path, context=context)
+    obj = SceneObject(kind=kind_name, params=params, geometry=built, style=style,
+                      style_json=fields.to_json(dict(style_value)) if style_value else {}, name=name, label=label,
+                      label_json=fields.to_json(data["label"]) if "label" in data else None,
+                      transform=transform, visible=visible, path=path, context=context,
+                      python_object=python_object)
+    obj.sample_points()  # refuses coordinates beyond MAX_COORDINATE before anything is drawn
+    return obj
 
 
 def _surface_auto_color(index: int):
@@ -414,32 +510,95 @@ SCENE_KEYS = ("version", "title", "camera", "lights", "background", "settings", 
 class Scene:
     """Objects, camera, lights, background and render settings.
 
-    Build one with :meth:`load` / :meth:`from_json`, or empty and fill it
-    with :meth:`add` (which takes the same object dictionaries as the file
-    format, so programmatic scenes are validated the same way).
+    Build one with :meth:`load` / :meth:`from_json`, or from Python:
+    ``Scene([curve, teapot])`` and :meth:`add` take geometry objects (curves,
+    patches, surfaces, patch sets, hair strands) as well as the file format's
+    object dictionaries, validated the same way, with styles as keyword
+    arguments: ``scene.add(curve, color="crimson", width=3)``.
+
+    ``objects``: geometry objects, object dictionaries or :class:`SceneObject`;
+    ``camera``, ``lights``, ``background`` and ``settings`` take the file
+    format's JSON values (``settings={"width": 800}``) or the parsed objects.
     """
 
-    def __init__(self, objects=(), camera: CameraSpec | None = None,
-                 lights: tuple[DirectionalLight, ...] | None = None, background: Background | None = None,
-                 settings: RenderSettings | None = None, title: str | None = None,
+    def __init__(self, objects=(), camera: CameraSpec | Mapping | None = None,
+                 lights: tuple[DirectionalLight, ...] | list | None = None, background: Background | Any = None,
+                 settings: RenderSettings | Mapping | None = None, title: str | None = None,
                  base_dir: Path | str | None = None):
-        self.objects: list[SceneObject] = list(objects)
-        self.camera = camera if camera is not None else CameraSpec({})
+        self.context = LoadContext(Path(base_dir) if base_dir is not None else Path.cwd())
+        self.objects: list[SceneObject] = []
         self._lights_json: list | None = None
         self._background_json: Any = None
         self._settings_json: dict[str, Any] = {}
+        if camera is not None and not isinstance(camera, CameraSpec):
+            camera = CameraSpec.from_json(fields.to_json(camera), "camera")
+        if lights is not None and not all(isinstance(light, DirectionalLight) for light in lights):
+            self._lights_json = fields.to_json(list(lights))
+            lights = parse_lights(self._lights_json, "lights")
+        if background is not None and not isinstance(background, Background):
+            self._background_json = fields.to_json(background)
+            background = Background.from_json(self._background_json, "background")
+        if settings is not None and not isinstance(settings, RenderSettings):
+            settings, self._settings_json = RenderSettings.from_json(fields.to_json(settings), "settings")
+        self.camera = camera if camera is not None else CameraSpec({})
         self.lights = tuple(lights) if lights is not None else DEFAULT_LIGHTS
         self._background = background
         self.settings = settings if settings is not None else RenderSettings()
         self.title = title
-        self.context = LoadContext(Path(base_dir) if base_dir is not None else Path.cwd())
         self.source: Path | None = None
+        for item in objects:
+            if isinstance(item, SceneObject):
+                self.objects.append(item)
+            else:
+                self.add(item)
+
+    def __repr__(self) -> str:
+        title = f"{self.title!r}, " if self.title is not None else ""
+        shown = ", ".join(f"{o.kind} {o.name!r}" if o.name is not None else o.kind for o in self.objects[:6])
+        more = f", ... {len(self.objects) - 6} more" if len(self.objects) > 6 else ""
+        settings = self.settings
+        dimension = "2D" if self.is_2d else "3D"
+        source = f", from {str(self.source)!r}" if self.source is not None else ""
+        return (f"<Scene {title}{fields.plural(len(self.objects), 'object')} [{shown}{more}], {dimension}, "
+                f"{settings.width}x{settings.height}, {settings.pipeline} pipeline, "
+                f"{settings.describe_tessellation()}{source}>")
 
     # -- building -----------------------------------------------------------------------------
-    def add(self, spec: Mapping[str, Any]) -> SceneObject:
-        """Append an object given as a scene-file dictionary; returns it."""
+    def add(self, spec: Any, **options) -> SceneObject:
+        """Append an object; returns it.
+
+        ``spec``: a scene-file object dictionary (``{"type": "bezier", ...}``)
+        or a geometry object (a curve, patch, surface, patch set or hair
+        strands; its kind is the first row of the kinds table made of its
+        class). ``options``: ``name``, ``label``, ``transform``, ``visible``
+        and ``style`` as in a scene file; every other keyword is a style key
+        (``color="crimson", width=3``, over ``style``'s), validated like the
+        file's.
+        """
         index = len(self.objects)
-        obj = build_object(fields.to_json(dict(spec)), f"objects[{index}]", self.context, index)
+        path = f"objects[{index}]"
+        if not isinstance(spec, Mapping):
+            try:
+                kind_of(spec, path)
+            except SceneError as exc:
+                raise TypeError(f"spec: {exc}") from None
+        if index >= MAX_OBJECTS:
+            raise SceneError(f"objects: a scene holds at most {MAX_OBJECTS} objects")
+        if "type" in options:
+            raise TypeError("type: give the kind in the object dictionary (or pass a geometry object), "
+                            "not as a keyword")
+        common = {key: value for key, value in options.items() if key in COMMON_KEYS}
+        style = {key: value for key, value in options.items() if key not in COMMON_KEYS}
+        if isinstance(spec, Mapping):
+            fields.check_nesting(spec, path)
+            common = {**spec, **common}
+        if style:
+            given = common.get("style") or {}
+            common["style"] = {**given, **style} if isinstance(given, Mapping) else given
+        if isinstance(spec, Mapping):
+            obj = build_object(fields.to_json(common), path, self.context, index)
+        else:
+            obj = geometry_object(spec, path, self.context, index, common)
         self.objects.append(obj)
         return obj
 
@@ -468,7 +627,10 @@ class Scene:
         objects = self.visible_objects()
         if not objects:
             return np.zeros((0, 3))
-        return np.concatenate([o.sample_points() for o in objects])
+        try:
+            return np.concatenate([o.sample_points() for o in objects])
+        except SceneError as exc:
+            raise SceneError(f"{self.source}: {exc}" if self.source is not None else str(exc)) from None
 
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned box ``(lo, hi)`` of the sampled visible geometry."""
@@ -506,6 +668,9 @@ class Scene:
         objects = top["objects"]
         if not isinstance(objects, (list, tuple)):
             raise SceneError(f"objects: expected a list of objects, got {fields._kind(objects)}")
+        if len(objects) > MAX_OBJECTS:
+            raise SceneError(f"objects: {len(objects)} objects exceed the limit of {MAX_OBJECTS} per scene")
+        fields.check_nesting(data)
         for i, item in enumerate(objects):
             scene.objects.append(build_object(item, f"objects[{i}]", scene.context, i))
         return scene
@@ -513,6 +678,8 @@ class Scene:
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Scene":
         """Read a scene file; errors start with the file name and the JSON path."""
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path: expected a scene file path (str or os.PathLike), got {type(path).__name__}")
         path = Path(path)
         try:
             text = read_text(path, "scene")
@@ -523,10 +690,17 @@ class Scene:
     @classmethod
     def loads(cls, text: str, base_dir: Path | str | None = None, source: str = "scene") -> "Scene":
         """Parse scene JSON text (``source`` names it in errors)."""
+        if not isinstance(text, str):
+            raise TypeError(f"text: expected the scene's JSON text (str), got {type(text).__name__}")
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise SceneError(f"{source}: line {exc.lineno} column {exc.colno}: invalid JSON ({exc.msg})") from None
+        except ValueError as exc:  # a number of more digits than Python converts
+            raise SceneError(f"{source}: invalid JSON ({str(exc).split(';')[0]})") from None
+        except RecursionError:  # the parser recurses per level: far deeper than the format's limit
+            raise SceneError(f"{source}: lists and objects nest deeper than {fields.MAX_NESTING_DEPTH} levels "
+                             "(the limit of the scene format)") from None
         try:
             scene = cls.from_json(data, base_dir=base_dir, source=source)
         except SceneError as exc:
