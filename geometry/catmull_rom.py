@@ -71,22 +71,28 @@ _WINDOW = np.arange(4)
 
 
 def parameterization_alpha(parameterization) -> float:
-    """Knot exponent alpha for ``"uniform"`` / ``"centripetal"`` / ``"chordal"`` or a float >= 0."""
+    """Knot exponent alpha for ``"uniform"`` / ``"centripetal"`` / ``"chordal"`` or a float in [0, 1].
+
+    The Catmull-Rom family spans uniform (0) to chordal (1) knots; beyond 1 a long chord's span grows
+    faster than the chord itself and the spline overshoots away from the points, and below 0 longer
+    chords get shorter spans."""
     if isinstance(parameterization, str):
         if parameterization not in PARAMETERIZATIONS:
             allowed = ", ".join(repr(name) for name in PARAMETERIZATIONS)
             raise GeometryError(
-                f"parameterization: unknown value {parameterization!r}; use one of {allowed} or a float alpha >= 0"
+                f"parameterization: unknown value {parameterization!r}; use one of {allowed} or a float alpha in [0, 1]"
             )
         return PARAMETERIZATIONS[parameterization]
     if isinstance(parameterization, bool) or not isinstance(parameterization, numbers.Real):
         raise GeometryError(
-            f"parameterization: expected 'uniform', 'centripetal', 'chordal' or a float alpha >= 0, "
+            f"parameterization: expected 'uniform', 'centripetal', 'chordal' or a float alpha in [0, 1], "
             f"got {parameterization!r}"
         )
     alpha = as_scalar(parameterization, "parameterization")
-    if alpha < 0:
-        raise GeometryError(f"parameterization: alpha must be >= 0, got {alpha!r}")
+    if not 0.0 <= alpha <= 1.0:
+        bound = ">= 0" if alpha < 0 else "<= 1"
+        raise GeometryError(f"parameterization: alpha must be {bound} (the family runs from 0 uniform through "
+                            f"0.5 centripetal to 1 chordal), got {alpha!r}")
     return alpha
 
 
@@ -172,7 +178,7 @@ class CatmullRomSpline(Curve):
 
     ``points``: ``(n, d)``, any ``d >= 1``, finite. ``parameterization``:
     ``"uniform"``, ``"centripetal"`` (default), ``"chordal"`` or a float
-    alpha >= 0. ``closed``: wrap around (needs 3 distinct points).
+    alpha in [0, 1]. ``closed``: wrap around (needs 3 distinct points).
     ``endpoints`` (open curves only): ``"extrapolate"`` (pass through every
     point, needs 2 distinct points) or ``"guide"`` (the end points only shape
     the tangents, needs 4).

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from .validation import GeometryError, as_int, as_parameter, as_scalar, positive_scalar
+from .validation import MAX_POINTS, GeometryError, as_int, as_parameter, as_scalar, positive_scalar
 
 if TYPE_CHECKING:  # pragma: no cover
     from .bezier import BezierCurve
@@ -94,7 +94,9 @@ class Curve(abc.ABC):
         2D: signed, ``(x'y'' - y'x'') / |C'|^3`` (positive turning left).
         Other dimensions: unsigned, ``sqrt(|C'|^2 |C''|^2 - (C'.C'')^2) / |C'|^3``
         (``|C' x C''| / |C'|^3`` in 3D). Where the speed ``|C'|`` is zero
-        (a cusp) the curvature is reported as ``inf``.
+        (a cusp, or everywhere on a curve whose control points coincide) the
+        curvature is reported as ``inf``: the limit of ``kappa`` towards a cusp,
+        and no finite value exists there.
         """
         d1 = np.asarray(self.derivative(t, 1))
         d2 = np.asarray(self.derivative(t, 2))
@@ -228,14 +230,16 @@ class Curve(abc.ABC):
         return t.reshape(s.shape)
 
     def spaced_points(self, n: int):
-        """``n`` points at equal arc-length spacing, ends included: shape ``(n, d)``."""
-        n = as_int(n, "n", minimum=2)
+        """``n`` points at equal arc-length spacing, ends included: shape ``(n, d)``, ``n`` at most
+        :data:`geometry.validation.MAX_POINTS`."""
+        n = as_int(n, "n", minimum=2, maximum=MAX_POINTS)
         total = self.length()
         return self.evaluate(self.parameter_at_length(np.linspace(0.0, total, n)))
 
     def sample(self, n: int):
-        """``n`` points at uniformly spaced parameters, ends included: shape ``(n, d)``."""
-        n = as_int(n, "n", minimum=2)
+        """``n`` points at uniformly spaced parameters, ends included: shape ``(n, d)``, ``n`` at most
+        :data:`geometry.validation.MAX_POINTS`."""
+        n = as_int(n, "n", minimum=2, maximum=MAX_POINTS)
         lo, hi = self.domain
         return self.evaluate(np.linspace(lo, hi, n))
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .validation import GeometryError, as_float_array, as_instances, as_int, as_int_array, require_finite
+from .validation import MAX_POINTS, GeometryError, as_float_array, as_instances, as_int, as_int_array, require_finite
 from .bernstein import de_casteljau
 from .files import read_bytes, write_atomic
 from .mesh import Mesh
@@ -323,6 +323,10 @@ class PatchSet(Surfaces):
                 f"counts: expected ({len(self)}, 2) integers >= 1 (segments along u and v per patch), "
                 f"got shape {array.shape}"
             )
+        vertices = int(np.sum((array[:, 0] + 1.0) * (array[:, 1] + 1.0)))
+        if vertices > MAX_POINTS:
+            raise GeometryError(f"counts: {vertices:.3g} mesh vertices exceed the limit of {MAX_POINTS:.3g}; "
+                                "use fewer segments or a larger tolerance")
         return array
 
     def tessellation_levels(self, tolerance: float) -> tuple[np.ndarray, np.ndarray]:

@@ -115,7 +115,7 @@ def interpolating_bspline(points, end_conditions: str = "natural", parameterizat
 
     ``points``: ``(m, d)``, ``m >= 2`` (``m >= 4`` for ``"not-a-knot"``).
     ``parameterization``: ``"chordal"`` (default), ``"centripetal"``,
-    ``"uniform"`` or a float alpha >= 0 (see :func:`data_parameters`); the
+    ``"uniform"`` or a float alpha in [0, 1] (see :func:`data_parameters`); the
     curve passes through ``points[k]`` at ``t_k`` (``curve.breakpoints()``
     for natural / clamped ends).
     ``end_conditions``: ``"natural"`` (zero second derivative at both ends),

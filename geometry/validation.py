@@ -23,6 +23,9 @@ import numpy as np
 
 #: Relative slack allowed outside a parameter domain before it is an error.
 DOMAIN_SLACK = 1e-12
+#: Most points one call may build (curve samples, mesh vertices): 10^7 3D points are 240 MB of float64;
+#: a larger request is a GeometryError before anything is allocated.
+MAX_POINTS = 10_000_000
 
 
 class GeometryError(ValueError):

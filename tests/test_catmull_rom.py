@@ -266,9 +266,9 @@ def test_repeated_points_are_dropped():
 
 
 def test_chords_that_vanish_in_floating_point_are_dropped():
-    # |chord|^2 underflows to 0 for alpha = 2: the point cannot get its own knot.
-    points = np.array([[0.0, 0.0], [1.0, 0.0], [1.0 + 1e-170, 0.0], [2.0, 1.0]])
-    curve = CatmullRomSpline(points, parameterization=2.0)
+    # A chord of 1e-170 is non-zero, but its knot 1 + 1e-170 rounds to 1: the point cannot get its own knot.
+    points = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1e-170], [2.0, 1.0]])
+    curve = CatmullRomSpline(points, parameterization=1.0)
     np.testing.assert_array_equal(curve.point_indices, [0, 1, 3])
     assert np.all(np.diff(curve.knots) > 0)
     assert np.all(np.isfinite(curve.sample(100)))
