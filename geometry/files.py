@@ -110,20 +110,26 @@ def _reason(exc: OSError) -> str:
     return exc.strerror or errno.errorcode.get(exc.errno or 0, "") or str(exc)
 
 
-def output_error(path, exc: OSError) -> str:
-    """One line for a file-system error writing ``path``: the system's reason and what to do about it."""
+def write_failure(exc: OSError) -> str:
+    """Why a write failed, for one line: the system's reason and what to do about it
+    (``"No space left on device; free space on that file system or write elsewhere"``)."""
     hints = {
         errno.ENAMETOOLONG: "use a shorter file name",
         errno.ENOSPC: "free space on that file system or write elsewhere",
         errno.EDQUOT: "the disk quota is exhausted; free space or write elsewhere",
-        errno.EFBIG: "the file exceeds the size this process or file system allows; write a smaller image",
+        errno.EFBIG: "the file is larger than this process or file system allows; write a smaller image",
         errno.EROFS: "that file system is read-only; write elsewhere",
         errno.EACCES: "no permission to write there; write elsewhere",
         errno.EPERM: "not permitted to write there; write elsewhere",
-        errno.ENOENT: "the directory does not exist or does not accept new files",
+        errno.ENOENT: "that directory does not accept new files (a virtual file system such as /proc); write elsewhere",
     }
     hint = hints.get(exc.errno or 0)
-    return f"{path}: cannot write ({_reason(exc)})" + (f"; {hint}" if hint else "")
+    return _reason(exc) + (f"; {hint}" if hint else "")
+
+
+def output_error(path, exc: OSError) -> str:
+    """One line for a file-system error writing ``path``: ``"<path>: cannot write (<reason>; <hint>)"``."""
+    return f"{path}: cannot write ({write_failure(exc)})"
 
 
 class OutputError(GeometryError, OSError):
@@ -184,4 +190,4 @@ def write_atomic(path, data) -> Path:
 
 
 __all__ = ["MAX_INPUT_BYTES", "MAX_MESH_BYTES", "OutputError", "file_kind", "read_bytes", "read_text",
-           "output_error", "write_atomic", "write_target"]
+           "output_error", "write_atomic", "write_failure", "write_target"]

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 from importlib.metadata import PackageNotFoundError, version
 
 #: name -> (module, one-line help)
@@ -53,11 +55,40 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     module = importlib.import_module(args._module)
+    previous = _raise_on_termination()
     try:
         return int(module.run(args) or 0)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Terminated as exc:
+        print(f"terminated by {signal.Signals(exc.signum).name}", file=sys.stderr)
+        return 128 + exc.signum
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: raised like KeyboardInterrupt for SIGINT, so the same cleanup runs
+    (a half-written output's temporary file is removed) and the command exits ``128 + signum``."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum, frame):
+    raise Terminated(signum)
+
+
+def _raise_on_termination() -> dict:
+    """Turn SIGTERM and SIGHUP into :class:`Terminated` for the command's run; the previous handlers, to restore.
+    Nothing changes off the main thread (Python delivers signals only there)."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    names = ("SIGTERM", "SIGHUP")
+    return {sig: signal.signal(sig, _terminate) for sig in (getattr(signal, n) for n in names if hasattr(signal, n))}
 
 
 if __name__ == "__main__":  # pragma: no cover
