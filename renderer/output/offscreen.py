@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from curvepatch.renderer.output.display import Image
 from curvepatch.renderer.output.images import unpremultiply
 from curvepatch.renderer.scene.scene import MAX_IMAGE_SIDE, PIPELINES, SceneError, image_side, sample_count
 
@@ -148,20 +149,39 @@ class OffscreenRenderer:
     def camera(self):
         return self.scene.resolve_camera(self.width, self.height)
 
-    def render(self, camera=None) -> np.ndarray:
-        """One image ``(H, W, 4)`` uint8, top row first; straight alpha when the background is transparent."""
+    def bands(self, camera=None, progress=None):
+        """The image as bands of rows, top band first: one uint8 ``(h, W, 4)`` array per row of tiles,
+        straight alpha when the background is transparent. Each band is drawn when it is asked for, so a
+        consumer that writes bands as they come (:func:`~renderer.output.images.save_png_bands`) never
+        holds the whole image. ``progress`` (a :class:`~renderer.output.progress.ProgressBar`) counts the
+        tiles of a tiled render."""
         camera = camera if camera is not None else self.camera()
+        tw, th = self.tile
+        count, done = len(self.tiles), 0
+        for y0 in reversed(range(0, self.height, th)):
+            h = min(th, self.height - y0)
+            band = np.empty((h, self.width, 4), dtype=np.uint8)
+            make_current(self.ctx)
+            for x0 in range(0, self.width, tw):
+                w = min(tw, self.width - x0)
+                self.last_stats = self.renderer.draw(camera, self.target.fbo, self.tile, (self.width, self.height),
+                                                     (x0, y0))
+                band[:, x0:x0 + w] = self.target.read((w, h))[::-1]
+                done += 1
+                if progress is not None and count > 1:
+                    progress.update(done, count)
+            yield unpremultiply(band) if self.scene.background.transparent else band
+
+    def render(self, camera=None, progress=None) -> Image:
+        """One image ``(H, W, 4)`` uint8, top row first (an :class:`~renderer.output.display.Image`: a numpy
+        array that displays in Jupyter); straight alpha when the background is transparent. ``progress``:
+        as in :meth:`bands`."""
         image = np.empty((self.height, self.width, 4), dtype=np.uint8)
-        make_current(self.ctx)
-        for x0, y0, w, h in self.tiles:
-            self.last_stats = self.renderer.draw(camera, self.target.fbo, self.tile, (self.width, self.height),
-                                                 (x0, y0))
-            pixels = self.target.read((w, h))
-            rows = slice(self.height - y0 - h, self.height - y0)
-            image[rows, x0:x0 + w] = pixels[::-1]
-        if self.scene.background.transparent:
-            image = unpremultiply(image)
-        return image
+        row = 0
+        for band in self.bands(camera, progress):
+            image[row:row + band.shape[0]] = band
+            row += band.shape[0]
+        return Image.of(image)
 
     def info(self, seconds: float) -> RenderInfo:
         return RenderInfo(self.width, self.height, self.samples, self.samples_requested, self.pipeline,
@@ -180,18 +200,33 @@ class OffscreenRenderer:
 
 
 def render_with_info(scene, width=None, height=None, samples=None, pipeline=None, backend=None, camera=None,
-                     tile_size: int | None = None, ctx=None) -> tuple[np.ndarray, RenderInfo]:
-    """:func:`render` plus a :class:`RenderInfo` describing what was done."""
+                     tile_size: int | None = None, ctx=None, progress=None) -> tuple[np.ndarray, RenderInfo]:
+    """:func:`render` plus a :class:`RenderInfo` describing what was done; ``progress`` (a
+    :class:`~renderer.output.progress.ProgressBar`) counts the tiles of a tiled render."""
     start = time.perf_counter()
     with OffscreenRenderer(scene, width, height, samples, pipeline, backend, tile_size, ctx) as offscreen:
-        image = offscreen.render(camera)
+        image = offscreen.render(camera, progress)
         info = offscreen.info(time.perf_counter() - start)
     return image, info
 
 
+def render_png(scene, path, width=None, height=None, samples=None, pipeline=None, backend=None, camera=None,
+               tile_size: int | None = None, ctx=None, progress=None) -> RenderInfo:
+    """Render ``scene`` straight into the PNG file ``path`` (atomically), band by band of tiles, so the
+    image is never held whole (a 32768 x 32768 render needs one band of tiles in memory, not 4 GiB);
+    the :class:`RenderInfo` counts the encoding in its seconds. Arguments as in :func:`render`."""
+    from curvepatch.renderer.output.images import save_png_bands
+
+    start = time.perf_counter()
+    with OffscreenRenderer(scene, width, height, samples, pipeline, backend, tile_size, ctx) as offscreen:
+        save_png_bands(offscreen.bands(camera, progress), offscreen.width, offscreen.height, path)
+        return offscreen.info(time.perf_counter() - start)
+
+
 def render(scene, width=None, height=None, samples=None, pipeline=None, backend=None, camera=None,
-           tile_size: int | None = None, ctx=None) -> np.ndarray:
-    """Render ``scene`` to a ``uint8`` array ``(H, W, 4)`` (RGBA, top row first).
+           tile_size: int | None = None, ctx=None) -> Image:
+    """Render ``scene`` to a ``uint8`` array ``(H, W, 4)`` (RGBA, top row first): an
+    :class:`~renderer.output.display.Image`, the ndarray subclass that Jupyter displays inline.
 
     ``width``/``height``/``samples``/``pipeline`` default to the scene's
     settings; ``samples`` is 1, 2, 4 or 8 MSAA samples (clamped to the
@@ -205,5 +240,5 @@ def render(scene, width=None, height=None, samples=None, pipeline=None, backend=
     return render_with_info(scene, width, height, samples, pipeline, backend, camera, tile_size, ctx)[0]
 
 
-__all__ = ["render", "render_with_info", "OffscreenRenderer", "RenderInfo", "RenderTarget", "MAX_IMAGE_SIDE",
+__all__ = ["render", "render_with_info", "render_png", "OffscreenRenderer", "RenderInfo", "RenderTarget", "MAX_IMAGE_SIDE",
            "get_context"]
