@@ -68,7 +68,16 @@ def run(args: argparse.Namespace) -> int:
 
     if smoke_run():
         args.quick = True
-    log = (lambda message: None) if args.quiet else (lambda message: print(message, file=sys.stderr, flush=True))
+    from curvepatch.renderer.output.progress import ProgressBar
+
+    # On a terminal one progress line counts the workloads; the tables (stdout) and log lines step past it.
+    progress = ProgressBar(len(selected), "workloads")
+
+    def log(message: str) -> None:
+        if not args.quiet:
+            progress.clear()
+            print(message, file=sys.stderr, flush=True)
+
     timing = QUICK_TIMING if args.quick else FULL_TIMING
     ctx = BenchContext(quick=args.quick, timing=timing, log=log)
     started = time.perf_counter()
@@ -89,15 +98,17 @@ def run(args: argparse.Namespace) -> int:
 
     current = [0]
     ctx.progress = write_partial
-    for entry in selected:
+    for done, entry in enumerate(selected):
         current[0] = entry.number
         log(f"workload {entry.number}: {entry.name}")
+        progress.update(done, note=entry.name)
         t0 = time.perf_counter()
         try:
             section = entry.run(ctx)
         except Exception as exc:  # report and go on: one broken workload must not hide the others
             failures.append({"name": entry.name, "error": f"{type(exc).__name__}: {exc}"})
             text = f"### {entry.number}. {entry.title} (`{entry.name}`)\n\nFAILED: {type(exc).__name__}: {exc}\n"
+            progress.clear()
             print(text, flush=True)
             chunks.append(text)
             if args.markdown:  # written after every workload, so a run cut short keeps its tables
@@ -106,10 +117,12 @@ def run(args: argparse.Namespace) -> int:
         log(f"  done in {time.perf_counter() - t0:.1f} s")
         sections.append(section)
         text = section_markdown(section, entry.number)
+        progress.clear()
         print(text, flush=True)
         chunks.append(text)
         if args.markdown:
             _write_atomically(args.markdown, "\n".join(chunks) + "\n")
+    progress.update(len(selected))
     elapsed = time.perf_counter() - started
     load = ", ".join(f"{value:.2f}" for value in os.getloadavg())
     footer = f"_{mode} run: {len(sections)} workloads in {elapsed:.1f} s; load average at the end: {load}_"

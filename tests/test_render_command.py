@@ -78,7 +78,7 @@ def test_turntable_outputs(capsys, tmp_path):
     assert status == 0, err
     with Image.open(gif) as animation:
         assert animation.n_frames == 3 and animation.size == (64, 40)
-    assert "3/3 frames" in err  # the progress bar
+    assert "3/3 frames" not in err  # the progress line is for terminals only (tests/test_animation.py)
     frames = tmp_path / "frames"
     frames.mkdir()
     status, out, err = run(capsys, *FAST, "--patches", str(TEAPOT), "--turntable", "4", "-o", f"{frames}/")
@@ -132,7 +132,7 @@ def _unwritable_dir(tmp_path) -> Path:
         (["--tessellation", "uniform", "--level", "0"], "--level: must be >= 1, got 0"),
         (["--tessellation", "uniform", "--level", "257"], "--level: must be <= 256, got 257"),
         (["--level", "8"], "--level: sets the uniform tessellation level; add --tessellation uniform"),
-        (["--turntable", "2", "-o", "spin.bmp"], "a turntable is written as .png, .gif, .apng or DIR/"),
+        (["--turntable", "2", "-o", "spin.bmp"], "a turntable is written as .gif, .webp, .mp4, .apng, .png or DIR/"),
         (["--patches", "/nonexistent/teapot.txt"], "--patches: no such file"),
         (["missing-scene.json"], "no such scene file"),
         (["scene.json", "--example", "demo"], "give only one of SCENE, --example and --patches"),

@@ -12,9 +12,7 @@ line parser (``curvepatch --version``) never loads numpy or GL.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import time
 from pathlib import Path
 
 from curvepatch.renderer.cli.arguments import whole_number
@@ -22,8 +20,9 @@ from curvepatch.renderer.scene.builtin import DEMO, example_path, load_example, 
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scene", nargs="?", help="scene JSON file (default: the built-in demo)")
-    parser.add_argument("-o", "--output", help="output .png (turntables: .png, .gif, .apng or DIR/); "
-                                               "default: <scene name>.png in the current directory")
+    parser.add_argument("-o", "--output", help="output .png (turntables: .gif, .webp, .mp4, .apng, .png or DIR/, "
+                                               "which is created); default: <scene name>.png in the current "
+                                               "directory")
     parser.add_argument("--width", type=whole_number, help="image width in pixels (default: the scene's, 1280)")
     parser.add_argument("--height", type=whole_number, help="image height in pixels (default: the scene's, 800)")
     parser.add_argument("--samples", type=whole_number, help="MSAA samples: 1, 2, 4 or 8 (default 4)")
@@ -41,8 +40,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--patches", metavar="FILE", help="render a patch file (teapot text format)")
     parser.add_argument("--transparent", action="store_true", help="transparent background")
     parser.add_argument("--turntable", type=whole_number, metavar="N",
-                        help="render N frames orbiting the scene (slerp between key poses)")
-    parser.add_argument("--fps", type=float, default=24.0, help="turntable frame rate for .gif/.apng (default 24)")
+                        help="render N frames orbiting the scene (slerp between key poses), fitted so that "
+                             "no frame clips")
+    parser.add_argument("--fps", type=float, default=24.0,
+                        help="turntable frame rate for .gif/.webp/.mp4/.apng (default 24)")
 
 
 def _fail(message: str) -> int:
@@ -117,17 +118,17 @@ def run(args: argparse.Namespace) -> int:
         else:
             name = DEMO
         output = args.output or (f"{name}-turntable.gif" if args.turntable else f"{name}.png")
-        from curvepatch.renderer.output.animation import ANIMATION_FORMATS
-        from curvepatch.renderer.output.images import check_output_path
+        from curvepatch.renderer.output.animation import is_directory_output
+        from curvepatch.renderer.output.images import check_output_name, check_output_path
 
-        is_directory = output.endswith(("/", os.sep)) or Path(output).is_dir()
-        if is_directory and not args.turntable:
-            raise SceneError(f"-o {output}: a directory output is only for --turntable; give a .png file name")
-        check_output_path(output, directory=is_directory)
-        if args.turntable and not is_directory and Path(output).suffix.lower() not in ANIMATION_FORMATS:
-            raise SceneError(f"-o {output}: a turntable is written as .png, .gif, .apng or DIR/")
-        if not args.turntable and Path(output).suffix.lower() != ".png":
-            raise SceneError(f"-o {output}: the output is a PNG; give a file name ending in .png")
+        check_output_name(output)
+        if not args.turntable:
+            if is_directory_output(output):
+                raise SceneError(f"-o {output}: a directory output is only for --turntable; give a .png file "
+                                 "name")
+            check_output_path(output)
+            if Path(output).suffix.lower() != ".png":
+                raise SceneError(f"-o {output}: the output is a PNG; give a file name ending in .png")
 
         from curvepatch.renderer.scene.scene import Scene
 
@@ -141,28 +142,36 @@ def run(args: argparse.Namespace) -> int:
         if args.transparent:
             scene.background = Background(type="transparent")
         apply_tessellation(scene, args.tessellation, args.level)
+        if args.turntable:
+            from curvepatch.renderer.output.animation import check_animation_output
+
+            check_animation_output(output, scene.background.transparent)
     except (SceneError, ValueError) as exc:
         return _fail(str(exc))
 
     from curvepatch.renderer.gpu.context import ContextError
     from curvepatch.renderer.output.animation import render_turntable, save_animation
-    from curvepatch.renderer.output.images import save_png
-    from curvepatch.renderer.output.offscreen import render_with_info
+    from curvepatch.renderer.output.offscreen import render_png
     from curvepatch.renderer.output.progress import ProgressBar
 
     backend = args.backend
     try:
         if args.turntable:
+            from curvepatch.renderer.output.animation import left_out_of_turntable
+
+            left_out = left_out_of_turntable(scene)
+            if left_out:
+                print(f"note: {left_out.describe()}", file=sys.stderr)
             progress = ProgressBar(args.turntable)
-            frames, info = render_turntable(scene, args.turntable, args.width, args.height, args.samples,
-                                            args.pipeline, backend, progress=progress)
+            frames = render_turntable(scene, args.turntable, args.width, args.height, args.samples,
+                                      args.pipeline, backend, progress=progress)
+            info = frames.info
             written = save_animation(frames, output, args.fps)
             where = written[0] if len(written) == 1 else f"{written[0].parent}/ ({len(written)} frames)"
         else:
-            image, info = render_with_info(scene, args.width, args.height, args.samples, args.pipeline, backend)
-            start = time.perf_counter()
-            where = save_png(image, output)
-            info_seconds = info.seconds + (time.perf_counter() - start)
+            info = render_png(scene, output, args.width, args.height, args.samples, args.pipeline, backend,
+                              progress=ProgressBar(label="tiles"))
+            where, info_seconds = output, info.seconds
     except ContextError as exc:
         return _fail(str(exc).splitlines()[0] + " (run `curvepatch check` for details)")
     except (SceneError, ValueError) as exc:

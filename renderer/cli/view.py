@@ -115,7 +115,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"viewing {name} ({viewer.pipeline} pipeline); press H for help", flush=True)
             viewer.run()
             return 0
-        seconds = viewer.run_frames(args.frames)
+        from curvepatch.renderer.output.progress import ProgressBar
+
+        progress = ProgressBar(args.frames)
+        seconds = viewer.run_frames(args.frames, progress)
+        progress.close()
         if args.screenshot:
             viewer.save_screenshot(args.screenshot)
         mean = sum(seconds) / len(seconds) if seconds else 0.0

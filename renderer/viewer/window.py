@@ -631,16 +631,19 @@ class Viewer:
                     wait = min(wait, refine)
                 glfw.wait_events_timeout(max(wait, 1e-3))
 
-    def run_frames(self, count: int) -> list[float]:
-        """Draw ``count`` frames, each one redrawn (scripted use, benchmarks); returns their seconds."""
+    def run_frames(self, count: int, progress=None) -> list[float]:
+        """Draw ``count`` frames, each one redrawn (scripted use, benchmarks); returns their seconds.
+        ``progress`` (a :class:`~renderer.output.progress.ProgressBar`) counts the frames drawn."""
         seconds = []
-        for _ in range(count):
+        for done in range(1, count + 1):
             glfw.poll_events()
             if self.should_close:
                 break
             self.dirty = True
             self.step()
             seconds.append(self.frame_seconds)
+            if progress is not None:
+                progress.update(done, count)
         return seconds
 
     def close(self) -> None:
