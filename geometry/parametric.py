@@ -38,6 +38,14 @@ FLATTEN_MAX_VERTICES = 1 << 20
 _MAX_DERIVATIVE_DEPTH = 200
 #: Derivative trees larger than this (nodes, repeats counted) are refused: text and GLSL grow with it.
 MAX_DERIVATIVE_SIZE = 20000
+#: Uniform probes of the continuity check at construction (a pole or a jump between two of them is
+#: then followed by halving the interval whose chord stands out).
+CONTINUITY_PROBES = 4096
+#: Halvings the continuity check follows a suspect interval through: a continuous curve's chord
+#: shrinks by about 2^-48 there, a pole's grows and a jump's stays.
+_CONTINUITY_HALVINGS = 48
+#: Intervals (the longest chords among those at least as long as both neighbours) the continuity check follows.
+_CONTINUITY_SUSPECTS = 16
 _GLSL_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 
 
@@ -68,7 +76,9 @@ class ParametricCurve(NativeCurve):
     Every expression must be finite on the whole domain: a NaN/inf value met
     while evaluating (log of a negative number, division by zero, a vertical
     tangent in a derivative) is a GeometryError naming the coordinate and
-    the parameter.
+    the parameter. A curve that is finite at every sample but jumps between
+    two (a pole such as ``1/(t - 0.1234567)`` strictly inside the domain, or
+    a step) is refused when it is made, as no polyline can follow it.
     """
 
     def __init__(self, x, y, z=None, domain=(0.0, 2.0 * math.pi)):
@@ -82,6 +92,53 @@ class ParametricCurve(NativeCurve):
         )
         self._domain = self._parse_domain(domain)
         self._derivatives: list[tuple[Node, ...]] = [self._components]
+        self._require_continuous()
+
+    def _require_continuous(self) -> None:
+        """GeometryError when the curve jumps between samples: a pole or a step inside the domain.
+
+        The curve is probed at :data:`CONTINUITY_PROBES` uniform parameters;
+        the intervals with the longest chords among those at least as long as
+        both neighbours' (an interval around a pole is one) are halved
+        repeatedly, keeping the half with the longer chord. A
+        continuous curve's chord then shrinks towards 0; one that stays at
+        least half as long as it started spans a discontinuity. Probes where
+        the curve is not finite are left to :meth:`evaluate`'s error.
+        """
+        lo, hi = self._domain
+        t = np.linspace(lo, hi, CONTINUITY_PROBES + 1)
+        points = self._raw(self._components, t)
+        finite = np.all(np.isfinite(points), axis=-1)
+        with np.errstate(over="ignore", invalid="ignore"):
+            chords = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        chords = np.where(finite[:-1] & finite[1:] & np.isfinite(chords), chords, 0.0)
+        neighbours = np.maximum(np.concatenate([[0.0], chords[:-1]]), np.concatenate([chords[1:], [0.0]]))
+        peaks = np.flatnonzero((chords >= neighbours) & (chords > 0.0))
+        suspects = peaks[np.argsort(chords[peaks])[-_CONTINUITY_SUSPECTS:]]
+        a, b, pa, pb = t[suspects], t[suspects + 1], points[suspects], points[suspects + 1]
+        active = np.ones(suspects.size, dtype=bool)
+        with np.errstate(all="ignore"):  # a suspect whose midpoint is not finite stops (active is False)
+            self._follow(a, b, pa, pb, active)
+        with np.errstate(over="ignore", invalid="ignore"):
+            jumps = np.flatnonzero(np.linalg.norm(pb - pa, axis=-1) >= 0.5 * chords[suspects])
+        if jumps.size:
+            k = jumps[0]
+            raise GeometryError(
+                f"domain: the curve jumps (a pole or a step) between t = {float(a[k])!r} and t = {float(b[k])!r}, "
+                f"inside [{lo!r}, {hi!r}]; no polyline follows it: split the domain there into two curves"
+            )
+
+    def _follow(self, a: np.ndarray, b: np.ndarray, pa: np.ndarray, pb: np.ndarray, active: np.ndarray) -> None:
+        """Halve the intervals ``[a, b]`` (points ``pa``, ``pb``) in place, keeping the half whose chord
+        is longer, while ``active``."""
+        for _ in range(_CONTINUITY_HALVINGS):
+            m = 0.5 * (a + b)
+            pm = self._raw(self._components, m)
+            active &= (a < m) & (m < b) & np.all(np.isfinite(pm), axis=-1)
+            left = active & (np.linalg.norm(pm - pa, axis=-1) >= np.linalg.norm(pb - pm, axis=-1))
+            right = active & ~left
+            b[left], pb[left] = m[left], pm[left]
+            a[right], pa[right] = m[right], pm[right]
 
     @staticmethod
     def _number_source(value, name: str) -> str:
@@ -97,6 +154,8 @@ class ParametricCurve(NativeCurve):
         hi = parse_constant(domain[1], "domain[1]")
         if not lo < hi:
             raise GeometryError(f"domain: need lo < hi, got ({lo!r}, {hi!r})")
+        if not math.isfinite(hi - lo):
+            raise GeometryError(f"domain: hi - lo overflows for ({lo!r}, {hi!r}); give a narrower domain")
         return (lo, hi)
 
     # -- presets -------------------------------------------------------------------------
