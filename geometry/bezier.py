@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .validation import GeometryError, as_int, as_points, as_scalar
+from .validation import GeometryError, as_int, as_points, as_scalar, positive_scalar
 from .bernstein import (
     MAX_BERNSTEIN_DEGREE,
     bernstein_product,
@@ -220,6 +220,46 @@ class BezierCurve(Rational, Curve):
         for _ in range(times):
             work = elevate_degree(work)
         return self._from_coefficients(work)
+
+    def reduce_degree(self, times: int = 1, *, tolerance: float | None = None, method: str = "least_squares"):
+        """The closest curve of degree ``n - times`` and a bound on its distance: ``(curve, error)``.
+
+        ``method="least_squares"``: the reduced points minimize
+        ``integral_0^1 |P(t) - R(t)|^2 dt`` (on homogeneous points for
+        rational curves); ``"constrained"``: the same with ``R(0) = P(0)``
+        and ``R(1) = P(1)`` kept (degree ``n - times >= 1``). ``error`` is a
+        proof, not a sample: ``R`` elevated back to degree ``n`` and
+        :func:`geometry.bspline_ops.piece_deviation_bound` of the two control
+        polygons, so ``max_t |P(t) - R(t)| <= error``. A curve that is an
+        elevated one comes back exactly (``error`` at round-off).
+        ``tolerance`` (model units, or None for no limit): when ``error``
+        exceeds it, a GeometryError naming ``tolerance``.
+        """
+        from .bspline_ops import piece_deviation_bound, reduce_pieces
+
+        times = as_int(times, "times", minimum=1)
+        if method not in ("least_squares", "constrained"):
+            raise GeometryError(f"method: expected 'least_squares' or 'constrained', got {method!r}")
+        limit = None if tolerance is None else positive_scalar(tolerance, "tolerance")
+        target = self.degree - times
+        lowest = 1 if method == "constrained" else 0
+        if target < lowest:
+            raise GeometryError(
+                f"times: a degree-{self.degree} curve can be reduced at most {max(self.degree - lowest, 0)} times "
+                f"with method={method!r}, got times={times}"
+            )
+        end_order = 0 if method == "constrained" else -1
+        reduced = reduce_pieces(self._coefficients[None], target, end_order, end_order)[0]
+        back = reduced
+        for _ in range(times):
+            back = elevate_degree(back)
+        error = piece_deviation_bound(self._coefficients[None], back[None], self.is_rational)
+        if limit is not None and not error <= limit:
+            raise GeometryError(
+                f"tolerance: the best degree-{target} curve ({method}) is up to {error:.3g} away, more than "
+                f"tolerance = {limit!r}; raise the tolerance or reduce fewer times"
+            )
+        return self._from_coefficients(reduced), error
 
     def reversed(self) -> "BezierCurve":
         """The same curve traversed backwards: ``Q(t) = P(1 - t)``."""

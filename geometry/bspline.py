@@ -32,6 +32,9 @@ from .knots import (
     validate_knots,
 )
 from .knots import insert_knot as _insert_knot_array
+from . import bspline_ops
+from .bernstein import elevate_degree
+from .validation import DomainError, as_parameter, as_scalar, positive_scalar
 
 #: Relative distance allowed between the end of one Bezier piece and the start of the next in ``from_bezier``.
 JOIN_TOLERANCE = 1e-12
@@ -46,9 +49,11 @@ class BSplineCurve(Rational, Curve):
     :func:`geometry.knots.validate_knots`: interior multiplicity ``m <= p``
     gives continuity ``C^(p-m)`` there); ``None`` means clamped uniform on
     [0, 1], so the curve starts at the first and ends at the last control point.
-    ``weights``: ``(n + 1,)``, all ``> 0``, makes the curve rational (NURBS);
-    positive weights keep the denominator ``sum_i N_i w_i`` positive on the
-    whole domain.
+    ``weights``: ``(n + 1,)``, all ``>= 0``, makes the curve rational (NURBS).
+    A weight 0 removes its control point from both sums (the rational
+    Bezier figure's ``w1 = 0``); the denominator ``sum_i N_i w_i`` is then
+    zero only where every active weight is, and evaluating there is a
+    DomainError naming ``t``. Positive weights keep it positive everywhere.
 
     The parameter domain is ``[knots[p], knots[n + 1]]``; parameters outside
     it are a ``DomainError``. At a knot of multiplicity ``p`` (a ``C^0``
@@ -70,7 +75,12 @@ class BSplineCurve(Rational, Curve):
         knot_vector.setflags(write=False)
         self._knots = knot_vector
         self._degree = degree
-        self._set_control(points, weights)
+        self._set_control(points, weights, positive=False)
+        if self._weights is not None and np.any(self._weights < 0):
+            bad = int(np.flatnonzero(self._weights < 0)[0])
+            raise GeometryError(
+                f"weights: B-spline weights must be >= 0, got {float(self._weights[bad])!r} at index {(bad,)}"
+            )
         # Derivative splines of the (homogeneous) coefficients, built on demand: level r has degree p - r.
         self._levels: list[tuple[np.ndarray, np.ndarray]] = [(self._knots, self._coefficients)]
         # Per-span Taylor table for the fast evaluate path, built on first use.
@@ -143,8 +153,19 @@ class BSplineCurve(Rational, Curve):
         else:
             raise GeometryError(f"method: expected 'horner' or 'de_boor', got {method!r}")
         if self.is_rational:
+            self._check_denominator(t, values[..., -1])
             return values[..., :-1] / values[..., -1:]
         return values
+
+    def _check_denominator(self, t: np.ndarray, denominator: np.ndarray) -> None:
+        """DomainError naming ``t`` where ``sum_i N_i(t) w_i`` is 0 (only possible with weight-0 control points)."""
+        vanishing = ~(denominator > 0)
+        if np.any(vanishing):
+            bad = float(t[vanishing].flat[0]) if t.ndim else float(t)
+            raise DomainError(
+                f"t: the rational denominator sum_i N_i(t) w_i vanishes at t = {bad!r} (every control point "
+                "acting there has weight 0); evaluate elsewhere or give those control points weights > 0"
+            )
 
     def derivative(self, t, order: int = 1):
         """Exact ``order``-th derivative ``C^(order)(t)``: shape ``S + (d,)``.
@@ -159,7 +180,9 @@ class BSplineCurve(Rational, Curve):
         t = self._check_t(t)
         if not self.is_rational:
             return self._values(order, t)
-        return curve_derivatives(np.stack([self._values(level, t) for level in range(order + 1)]))[order]
+        levels = np.stack([self._values(level, t) for level in range(order + 1)])
+        self._check_denominator(t, levels[0][..., -1])
+        return curve_derivatives(levels)[order]
 
     def basis_functions(self, t):
         """All basis functions ``N_(i,p)(t)``, shape ``S + (n + 1,)`` (teaching view; Cox-de Boor).
@@ -171,10 +194,20 @@ class BSplineCurve(Rational, Curve):
         return basis_functions_full(self._knots, self._degree, t)
 
     # -- editing and conversion --------------------------------------------------------
-    def _with_coefficients(self, knots: np.ndarray, coefficients: np.ndarray) -> "BSplineCurve":
-        """A curve of the same kind from coefficients laid out as ``_coefficients`` (homogeneous if rational)."""
-        points, weights = control_from(coefficients, self.is_rational)
-        return BSplineCurve(points, knots, self._degree, weights)
+    def _with_coefficients(self, knots: np.ndarray, coefficients: np.ndarray, degree: int | None = None) -> "BSplineCurve":
+        """A curve of the same kind from coefficients laid out as ``_coefficients`` (homogeneous if rational).
+
+        A homogeneous row ``(0, 0)`` (weight 0) carries no point; it gets the
+        point of the nearest row with a weight, which changes nothing.
+        """
+        degree = self._degree if degree is None else degree
+        if not self.is_rational:
+            return BSplineCurve(coefficients, knots, degree)
+        weights = coefficients[:, -1]
+        valid = np.flatnonzero(weights != 0)
+        nearest = valid[np.abs(np.arange(weights.size)[:, None] - valid[None, :]).argmin(axis=1)]
+        points = coefficients[nearest, :-1] / weights[nearest, None]
+        return BSplineCurve(points, knots, degree, weights)
 
     def insert_knot(self, t: float, times: int = 1) -> "BSplineCurve":
         """The same curve with the knot ``t`` inserted ``times`` times (Boehm's algorithm).
@@ -184,6 +217,134 @@ class BSplineCurve(Rational, Curve):
         the new weights are positive convex combinations of the old ones.
         """
         knots, coefficients = _insert_knot_array(self._knots, self._degree, self._coefficients, t, times)
+        return self._with_coefficients(knots, coefficients)
+
+    def elevate(self, times: int = 1) -> "BSplineCurve":
+        """The same curve as degree ``p + times``, with the fewest control points (exact).
+
+        Every distinct knot gains ``times`` copies, which keeps the
+        continuity at each knot; a clamped curve with ``s`` spans gains
+        ``times s`` control points (a 3-span cubic elevated once has 9).
+        Control points by blossoming (:func:`geometry.bspline_ops.elevate`);
+        NURBS elevate their homogeneous coefficients.
+        """
+        times = as_int(times, "times", minimum=0)
+        knots, coefficients = bspline_ops.elevate(self._knots, self._degree, self._coefficients, times)
+        return self._with_coefficients(knots, coefficients, self._degree + times)
+
+    def reduce_degree(self, times: int = 1, *, tolerance: float | None = None) -> tuple["BSplineCurve", float]:
+        """A curve of degree ``p - times`` within a proven distance: ``(curve, error)``, ``max |C - R| <= error``.
+
+        The curve is clamped, each Bezier piece reduced by least squares with
+        its end derivatives kept up to the order the curve is continuous at
+        that end (at most ``(p - times - 1) // 2``; the domain ends keep
+        their points), so the pieces join as smoothly as the reduced degree
+        allows; then each interior knot is removed (Tiller) towards
+        multiplicity ``m - times`` within what is left of ``tolerance``.
+        ``error`` is the reduction's bound
+        (:func:`geometry.bspline_ops.piece_deviation_bound`) plus the
+        removals' bounds. An elevated curve comes back as the original.
+        ``tolerance`` (model units; None: no limit, knots removed only where
+        exact to round-off): exceeded, a GeometryError naming ``tolerance``.
+        """
+        times = as_int(times, "times", minimum=1)
+        limit = None if tolerance is None else positive_scalar(tolerance, "tolerance")
+        p = self._degree
+        target = p - times
+        if target < 1:
+            raise GeometryError(f"times: a degree-{p} B-spline can be reduced at most {p - 1} times, got {times}")
+        knots, coefficients = bspline_ops.clamp(self._knots, p, self._coefficients)
+        breaks, pieces = _bezier_pieces(knots, p, coefficients)
+        multiplicity = np.array([np.count_nonzero(knots == b) for b in breaks[1:-1]], dtype=np.int64)
+        orders = np.minimum(p - multiplicity, (target - 1) // 2)
+        start_orders = np.concatenate([[0], orders])
+        end_orders = np.concatenate([orders, [0]])
+        reduced = np.concatenate(
+            [
+                bspline_ops.reduce_pieces(pieces[j : j + 1], target, int(start_orders[j]), int(end_orders[j]))
+                for j in range(pieces.shape[0])
+            ]
+        )
+        back = reduced
+        for _ in range(times):
+            back = elevate_degree(back, axis=1)
+        error = bspline_ops.piece_deviation_bound(pieces, back, self.is_rational)
+        if limit is not None and not error <= limit:
+            raise GeometryError(
+                f"tolerance: the best degree-{target} curve is up to {error:.3g} away, more than tolerance = "
+                f"{limit!r}; raise the tolerance or reduce fewer times"
+            )
+        rows = np.concatenate([reduced[:1, 0], reduced[:, 1:].reshape(-1, reduced.shape[2])])
+        lo, hi = breaks[0], breaks[-1]
+        new_knots = np.concatenate([np.full(target + 1, lo), np.repeat(breaks[1:-1], target), np.full(target + 1, hi)])
+        budget = self._round_off() if limit is None else limit - error
+        for value, m in zip(breaks[1:-1], multiplicity):
+            wanted = target - max(int(m) - times, 0)
+            count, new_knots, rows, bound = bspline_ops.remove_knot(
+                new_knots, target, rows, float(value), wanted, budget, self.is_rational
+            )
+            if limit is not None:
+                budget -= bound
+            error += bound
+        return self._with_coefficients(new_knots, rows, target), error
+
+    def _round_off(self) -> float:
+        """The distance below which two curves of this size are equal in float64: ``1e-12 max(1, max |P_i|)``."""
+        return 1e-12 * max(1.0, float(np.abs(self._control).max()))
+
+    def remove_knot(self, t: float, times: int | None = None, *, tolerance: float | None = None) -> tuple["BSplineCurve", int]:
+        """Remove the interior knot ``t`` up to ``times`` times (default: all its copies): ``(curve, removed)``.
+
+        Tiller's algorithm, one copy at a time, each checked with a proof
+        (:func:`geometry.bspline_ops.remove_knot`): the result never moves
+        more than ``tolerance`` (model units; None: round-off,
+        ``1e-12 max(1, max |P_i|)``, so only exact removals) from this curve
+        anywhere, and ``removed`` says how many copies went (0 when even one
+        would move it too far; then the curve is returned unchanged).
+        """
+        lo, hi = self.domain
+        u = float(as_scalar(t, "t"))
+        present = int(np.count_nonzero(self._knots == u))
+        if not (lo < u < hi) or present == 0:
+            raise GeometryError(
+                f"t: {u!r} is not an interior knot of this curve; interior knots are "
+                f"{np.unique(self._knots[(self._knots > lo) & (self._knots < hi)]).tolist()}"
+            )
+        times = present if times is None else as_int(times, "times", minimum=1)
+        limit = self._round_off() if tolerance is None else positive_scalar(tolerance, "tolerance")
+        count, knots, coefficients, _ = bspline_ops.remove_knot(
+            self._knots, self._degree, self._coefficients, u, min(times, present), limit, self.is_rational
+        )
+        return (self if count == 0 else self._with_coefficients(knots, coefficients)), count
+
+    def split(self, t: float) -> tuple["BSplineCurve", "BSplineCurve"]:
+        """The pieces on ``[lo, t]`` and ``[t, hi]``, each a clamped curve over its own sub-domain (exact).
+
+        ``t`` strictly inside the domain. Knot insertion up to multiplicity
+        ``p`` at ``t`` (after clamping unclamped ends): the left piece keeps
+        the knots up to ``t``, the right one those from ``t``, and they share
+        the control point ``C(t)``; each piece is the curve itself there.
+        """
+        lo, hi = self.domain
+        u = float(as_parameter(as_scalar(t, "t"), (lo, hi)))
+        if not lo < u < hi:
+            raise DomainError(f"t: {u!r} must lie strictly inside the domain ({lo!r}, {hi!r}) to split there")
+        knots, coefficients = bspline_ops.clamp(self._knots, self._degree, self._coefficients)
+        (kl, cl), (kr, cr) = bspline_ops.split(knots, self._degree, coefficients, u)
+        return self._with_coefficients(kl, cl), self._with_coefficients(kr, cr)
+
+    def segment(self, t0: float, t1: float) -> "BSplineCurve":
+        """The curve on ``[t0, t1]`` (``lo <= t0 < t1 <= hi``) as a clamped curve over that sub-domain (exact)."""
+        lo, hi = self.domain
+        a = float(as_parameter(as_scalar(t0, "t0"), (lo, hi), "t0"))
+        b = float(as_parameter(as_scalar(t1, "t1"), (lo, hi), "t1"))
+        if not a < b:
+            raise GeometryError(f"t1: must be greater than t0 = {a!r}, got {b!r}")
+        knots, coefficients = bspline_ops.clamp(self._knots, self._degree, self._coefficients)
+        if a > lo:
+            knots, coefficients = bspline_ops.split(knots, self._degree, coefficients, a)[1]
+        if b < hi:
+            knots, coefficients = bspline_ops.split(knots, self._degree, coefficients, b)[0]
         return self._with_coefficients(knots, coefficients)
 
     def to_bezier(self) -> list[BezierCurve]:

@@ -23,10 +23,20 @@ import numpy as np
 
 from ._rational import control_from
 from ._surface import TensorSurface, as_control_net
-from .validation import GeometryError, as_direction, as_int, as_parameter, as_point, as_scalar, positive_scalar
+from .validation import (
+    DomainError,
+    GeometryError,
+    as_direction,
+    as_int,
+    as_parameter,
+    as_point,
+    as_scalar,
+    positive_scalar,
+)
+from . import bspline_ops
 from .bezier import BezierCurve
 from .bspline import BSplineCurve
-from .knots import basis_function_derivatives, decompose_to_bezier, insert_knot, validate_knots
+from .knots import basis_function_derivatives, de_boor, decompose_to_bezier, insert_knot, validate_knots
 from .mesh import Mesh
 from .patch import BezierPatch
 from .patchset import PatchSet
@@ -48,7 +58,11 @@ class BSplineSurface(TensorSurface):
     ``control_net``: ``(n_u, n_v, d)``; ``knots_u``: ``n_u + p + 1`` values,
     ``knots_v``: ``n_v + q + 1`` values, each valid for a curve (see
     :func:`geometry.knots.validate_knots`); ``degree_u``, ``degree_v`` >= 1;
-    ``weights``: ``(n_u, n_v)``, all > 0. Domain
+    ``weights``: ``(n_u, n_v)``, all >= 0 (a weight 0 removes its control
+    point from both sums; where every weight acting on ``(u, v)`` is 0 the
+    denominator vanishes and evaluating there is a DomainError naming
+    ``u, v``; :meth:`to_bezier` and what builds on it, tessellation
+    included, need weights > 0). Domain
     ``[knots_u[p], knots_u[n_u]] x [knots_v[q], knots_v[n_v]]``; outside it
     is a DomainError. At interior knots derivatives are one-sided from the
     right (from the left at the domain end). Instances are immutable.
@@ -64,7 +78,12 @@ class BSplineSurface(TensorSurface):
         for array in (ku, kv):
             array.setflags(write=False)
         self._knots_u, self._knots_v, self._p, self._q = ku, kv, p, q
-        self._set_control(net, weights)
+        self._set_control(net, weights, positive=False)
+        if self._weights is not None and np.any(self._weights < 0):
+            bad = tuple(int(i) for i in np.argwhere(self._weights < 0)[0])
+            raise GeometryError(
+                f"weights: B-spline surface weights must be >= 0, got {float(self._weights[bad])!r} at index {bad}"
+            )
 
     # -- properties -----------------------------------------------------------------------
     @property
@@ -130,7 +149,19 @@ class BSplineSurface(TensorSurface):
                 partial = np.einsum("ki,kijc->kjc", bu[:, a], local)
                 for b in range(max_dv + 1):
                     table[a, b, start : start + _BLOCK] = np.einsum("kj,kjc->kc", bv[:, b], partial)
-        return table.reshape((max_du + 1, max_dv + 1) + u.shape + (c,))
+        table = table.reshape((max_du + 1, max_dv + 1) + u.shape + (c,))
+        if self.is_rational:
+            _check_denominator(table[0, 0, ..., -1], np.broadcast_to(u, v.shape), v)
+        return table
+
+    def _grid_table(self, us: np.ndarray, vs: np.ndarray, max_du: int, max_dv: int) -> np.ndarray:
+        """:meth:`TensorSurface._grid_table` after checking the rational denominator on the grid."""
+        if self.is_rational and np.any(self._weights == 0):
+            bu, bv = self._basis_matrices(us, vs, 0, 0)
+            denominator = bu[0] @ self._weights @ bv[0].T
+            grid_u, grid_v = np.meshgrid(us, vs, indexing="ij")
+            _check_denominator(denominator, grid_u, grid_v)
+        return super()._grid_table(us, vs, max_du, max_dv)
 
     def _basis_matrices(self, us: np.ndarray, vs: np.ndarray, max_du: int, max_dv: int):
         """Dense collocation matrices ``bu[a] (nu, n_u)``, ``bv[b] (nv, n_v)`` of the basis derivatives."""
@@ -152,6 +183,116 @@ class BSplineSurface(TensorSurface):
         v = float(as_parameter(as_scalar(v, "v"), self.domain[1], "v"))
         knots, coefficients = insert_knot(self._knots_v, self._q, self._coefficients.transpose(1, 0, 2), v, times)
         return self._rebuild(coefficients.transpose(1, 0, 2), self._knots_u, knots)
+
+    def _along(self, axis: int) -> tuple[np.ndarray, int, np.ndarray]:
+        """``(knots, degree, coefficients)`` with the coefficients' axis 0 running along ``u`` (0) or ``v`` (1)."""
+        if axis == 0:
+            return self._knots_u, self._p, self._coefficients
+        return self._knots_v, self._q, self._coefficients.transpose(1, 0, 2)
+
+    def _from_along(self, axis: int, knots: np.ndarray, degree: int, coefficients: np.ndarray) -> "BSplineSurface":
+        """Inverse of :meth:`_along`: a surface with new knots, degree and coefficients in one direction."""
+        if axis == 0:
+            ku, kv, p, q, net = knots, self._knots_v, degree, self._q, coefficients
+        else:
+            ku, kv, p, q, net = self._knots_u, knots, self._p, degree, coefficients.transpose(1, 0, 2)
+        if not self.is_rational:
+            return BSplineSurface(net, ku, kv, p, q)
+        weights = net[..., -1]
+        safe = np.where(weights[..., None] != 0, weights[..., None], 1.0)
+        return BSplineSurface(net[..., :-1] / safe, ku, kv, p, q, weights)
+
+    def elevate(self, du: int = 0, dv: int = 0) -> "BSplineSurface":
+        """The same surface as degree ``(p + du, q + dv)`` with the fewest control points (exact).
+
+        Each direction as for curves (:meth:`BSplineCurve.elevate`, every
+        knot gains ``du`` resp. ``dv`` copies), applied to every row or
+        column of the homogeneous net at once.
+        """
+        du = as_int(du, "du", minimum=0)
+        dv = as_int(dv, "dv", minimum=0)
+        surface = self
+        for axis, times in ((0, du), (1, dv)):
+            if times:
+                knots, degree, coefficients = surface._along(axis)
+                knots, coefficients = bspline_ops.elevate(knots, degree, coefficients, times)
+                surface = surface._from_along(axis, knots, degree + times, coefficients)
+        return surface
+
+    def _split(self, axis: int, value, name: str) -> tuple["BSplineSurface", "BSplineSurface"]:
+        lo, hi = self.domain[axis]
+        t = float(as_parameter(as_scalar(value, name), (lo, hi), name))
+        if not lo < t < hi:
+            raise DomainError(f"{name}: {t!r} must lie strictly inside the domain ({lo!r}, {hi!r}) to split there")
+        knots, degree, coefficients = self._along(axis)
+        knots, coefficients = bspline_ops.clamp(knots, degree, coefficients)
+        (kl, cl), (kr, cr) = bspline_ops.split(knots, degree, coefficients, t)
+        return self._from_along(axis, kl, degree, cl), self._from_along(axis, kr, degree, cr)
+
+    def split_u(self, u: float) -> tuple["BSplineSurface", "BSplineSurface"]:
+        """The pieces on ``u`` in ``[lo, u]`` and ``[u, hi]``: clamped surfaces over their sub-domains (exact).
+
+        Knot insertion up to multiplicity ``p`` at ``u`` in every column
+        (see :meth:`BSplineCurve.split`); the pieces share the isocurve at ``u``.
+        """
+        return self._split(0, u, "u")
+
+    def split_v(self, v: float) -> tuple["BSplineSurface", "BSplineSurface"]:
+        """The pieces on ``v`` in ``[lo, v]`` and ``[v, hi]`` (see :meth:`split_u`)."""
+        return self._split(1, v, "v")
+
+    def isocurve(self, u: float | None = None, v: float | None = None) -> BSplineCurve:
+        """The curve ``S(u, .)`` (give ``u``) or ``S(., v)`` (give ``v``) as an exact :class:`BSplineCurve`.
+
+        Fixed ``u``: control points ``Q_j = sum_i N_(i,p)(u) H_ij`` (de Boor
+        on the homogeneous net's columns), the ``v`` knots and degree ``q``;
+        NURBS give a NURBS curve. Its domain is the surface's ``v`` domain.
+        """
+        if (u is None) == (v is None):
+            raise GeometryError("isocurve: give exactly one of u= (a curve in v) or v= (a curve in u)")
+        axis, value, name = (0, u, "u") if u is not None else (1, v, "v")
+        t = as_parameter(as_scalar(value, name), self.domain[axis], name)
+        knots, degree, coefficients = self._along(axis)
+        other_knots, other_degree, _ = self._along(1 - axis)
+        rows = de_boor(knots, degree, coefficients, t)
+        if not self.is_rational:
+            return BSplineCurve(rows, other_knots, other_degree)
+        weights = rows[:, -1]
+        safe = np.where(weights != 0, weights, 1.0)
+        return BSplineCurve(rows[:, :-1] / safe[:, None], other_knots, other_degree, weights)
+
+    def _remove_knot(self, axis: int, value, times, tolerance, name: str) -> tuple["BSplineSurface", int]:
+        lo, hi = self.domain[axis]
+        knots, degree, coefficients = self._along(axis)
+        t = float(as_scalar(value, name))
+        present = int(np.count_nonzero(knots == t))
+        if not (lo < t < hi) or present == 0:
+            raise GeometryError(
+                f"{name}: {t!r} is not an interior knot of this surface; interior knots are "
+                f"{np.unique(knots[(knots > lo) & (knots < hi)]).tolist()}"
+            )
+        times = present if times is None else as_int(times, "times", minimum=1)
+        limit = 1e-12 * max(1.0, float(np.abs(self._control).max())) if tolerance is None else positive_scalar(
+            tolerance, "tolerance"
+        )
+        count, knots, coefficients, _ = bspline_ops.remove_knot(
+            knots, degree, coefficients, t, min(times, present), limit, self.is_rational
+        )
+        return (self if count == 0 else self._from_along(axis, knots, degree, coefficients)), count
+
+    def remove_knot_u(self, u: float, times: int | None = None, *, tolerance: float | None = None):
+        """Remove the interior knot ``u`` of ``knots_u`` up to ``times`` times: ``(surface, removed)``.
+
+        Tiller's algorithm on every column at once, as for curves
+        (:meth:`BSplineCurve.remove_knot`): the surface moves at most
+        ``tolerance`` (model units; None: round-off only) anywhere, proven
+        by the coefficient bound over the whole net.
+        """
+        return self._remove_knot(0, u, times, tolerance, "u")
+
+    def remove_knot_v(self, v: float, times: int | None = None, *, tolerance: float | None = None):
+        """Remove the interior knot ``v`` of ``knots_v`` up to ``times`` times: ``(surface, removed)`` (see :meth:`remove_knot_u`)."""
+        return self._remove_knot(1, v, times, tolerance, "v")
 
     def to_bezier(self) -> tuple[BezierPatch, ...]:
         """Exact Bezier form, flat and row-major: patch ``i * s_v + j`` is the surface on
@@ -182,6 +323,11 @@ class BSplineSurface(TensorSurface):
         for i in range(s_u):
             for j in range(s_v):
                 big[i * p : (i + 1) * p + 1, j * q : (j + 1) * q + 1] = pieces[i, :, j]
+        if self.is_rational and np.any(big[..., -1] <= 0):
+            raise GeometryError(
+                "weights: Bezier patches need weights > 0, and this surface's weight-0 control points leave "
+                "weight-0 Bezier points; evaluate it directly instead of converting it"
+            )
         points, w = control_from(big, self.is_rational)
         if self.is_rational:
             _snap_collapsed_edges(points, p, q)
@@ -240,6 +386,18 @@ class BSplineSurface(TensorSurface):
         return Mesh(mesh.positions, mesh.triangles, mesh.normals, uvs)
 
 
+def _check_denominator(denominator: np.ndarray, u: np.ndarray, v: np.ndarray) -> None:
+    """DomainError naming ``u, v`` where the rational denominator is 0 (only with weight-0 control points)."""
+    vanishing = ~(denominator > 0)
+    if np.any(vanishing):
+        index = np.argwhere(vanishing)[0] if vanishing.ndim else ()
+        bad_u, bad_v = float(u[tuple(index)]), float(v[tuple(index)])
+        raise DomainError(
+            f"u, v: the rational denominator vanishes at (u, v) = ({bad_u!r}, {bad_v!r}) (every control point "
+            "acting there has weight 0); evaluate elsewhere or give those control points weights > 0"
+        )
+
+
 def _collocation(knots: np.ndarray, degree: int, count: int, t: np.ndarray, order: int) -> list[np.ndarray]:
     """Dense basis-derivative matrices ``(t.size, count)`` for orders ``0..order``."""
     span, values = basis_function_derivatives(knots, degree, t, order)
@@ -287,11 +445,38 @@ def _as_bspline_curve(curve, name: str) -> BSplineCurve:
     raise GeometryError(f"{name}: expected a BezierCurve or BSplineCurve, got {type(curve).__name__}")
 
 
-def surface_of_revolution(profile, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0)) -> BSplineSurface:
-    """Full revolution of a 3D ``profile`` (BezierCurve or BSplineCurve) about the line ``origin + s axis``.
+def _arc_square(angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Square coordinates ``(2 k + 1, 2)``, weights and knots of the quadratic NURBS arc from 0 to ``angle``.
 
-    ``u`` in [0, 1] is the rotation (counter-clockwise seen from the tip of
-    ``axis``, the 9-point quadratic NURBS circle: exact), ``v`` the
+    ``k = ceil(angle / 90 degrees)`` rational quadratic pieces of equal
+    angle ``a``: end points ``(cos, sin)`` of the multiples of ``a``, middle
+    points on the tangents' intersection, ``(cos, sin)`` of the half-way
+    angle divided by ``cos(a / 2)``, with weight ``cos(a / 2)``; double
+    interior knots at ``j / k``. The full turn is the classic 9-point circle.
+    """
+    if angle == 2.0 * math.pi:
+        return _CIRCLE_SQUARE, _CIRCLE_WEIGHTS, _CIRCLE_KNOTS
+    count = max(1, math.ceil(angle / (0.5 * math.pi) - 1e-12))
+    step = angle / count
+    angles = np.arange(2 * count + 1) * (0.5 * step)
+    square = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    square[1::2] /= math.cos(0.5 * step)
+    weights = np.ones(2 * count + 1)
+    weights[1::2] = math.cos(0.5 * step)
+    inner = np.repeat(np.arange(1, count) / count, 2)
+    knots = np.concatenate([[0.0, 0.0, 0.0], inner, [1.0, 1.0, 1.0]])
+    return square, weights, knots
+
+
+def surface_of_revolution(
+    profile, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0), angle: float = 2.0 * math.pi
+) -> BSplineSurface:
+    """Revolution of a 3D ``profile`` (BezierCurve or BSplineCurve) about the line ``origin + s axis``.
+
+    ``angle`` in (0, 2 pi] radians (default the full turn). ``u`` in [0, 1]
+    is the rotation from the profile (counter-clockwise seen from the tip of
+    ``axis``; exact: quadratic NURBS arcs of at most 90 degrees each, see
+    :func:`_arc_square`; the full turn is the 9-point circle), ``v`` the
     profile's own parameter. Each profile control point ``Q_j`` (weight
     ``w_j``) becomes the circle around its foot ``O_j`` on the axis with
     radius vector ``X_j = Q_j - O_j`` and ``Y_j = axis x X_j``: control
@@ -303,6 +488,10 @@ def surface_of_revolution(profile, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0))
     curve = _as_bspline_curve(profile, "profile")
     if curve.dimension != 3:
         raise GeometryError(f"profile: needs a 3D curve, got dimension {curve.dimension}")
+    turn = positive_scalar(angle, "angle")
+    if turn > 2.0 * math.pi:
+        raise GeometryError(f"angle: must lie in (0, 2 pi] radians, got {turn!r}")
+    square, arc_weights, arc_knots = _arc_square(turn)
     direction = as_direction(axis, "axis")
     base = as_point(origin, "origin", dimension=3)
     points = curve.control_points
@@ -314,13 +503,13 @@ def surface_of_revolution(profile, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0))
     feet[on_axis] = points[on_axis]
     radial[on_axis] = 0.0
     tangential = np.cross(direction, radial)
-    a = _CIRCLE_SQUARE[:, 0][:, None, None]
-    b = _CIRCLE_SQUARE[:, 1][:, None, None]
-    net = feet[None] + a * radial[None] + b * tangential[None]  # (9, n, 3)
+    a = square[:, 0][:, None, None]
+    b = square[:, 1][:, None, None]
+    net = feet[None] + a * radial[None] + b * tangential[None]  # (2 k + 1, n, 3)
     net[:, on_axis] = points[on_axis]
     profile_weights = np.ones(points.shape[0]) if curve.weights is None else curve.weights
-    weights = _CIRCLE_WEIGHTS[:, None] * profile_weights[None, :]
-    return BSplineSurface(net, _CIRCLE_KNOTS, curve.knots, 2, curve.degree, weights)
+    weights = arc_weights[:, None] * profile_weights[None, :]
+    return BSplineSurface(net, arc_knots, curve.knots, 2, curve.degree, weights)
 
 
 def nurbs_sphere(center=(0.0, 0.0, 0.0), radius: float = 1.0) -> BSplineSurface:

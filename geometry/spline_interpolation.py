@@ -110,7 +110,53 @@ def data_parameters(points: np.ndarray, parameterization) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(gaps)])
 
 
-def interpolating_bspline(points, end_conditions: str = "natural", parameterization="chordal", tangents=None) -> BSplineCurve:
+def solve_cyclic_tridiagonal(lower: np.ndarray, diagonal: np.ndarray, upper: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve ``lower_k x_(k-1) + diagonal_k x_k + upper_k x_(k+1) = rhs_k``, indices mod ``m`` (``m >= 3``).
+
+    Sherman-Morrison: the matrix is a tridiagonal ``B`` plus the rank-one
+    ``u v^T`` that puts ``lower_0`` and ``upper_(m-1)`` into its corners,
+    with ``u = (g, 0, .., upper_(m-1))``, ``v = (1, 0, .., lower_0 / g)``,
+    ``g = -diagonal_0``; two banded solves (:func:`solve_banded`) give
+    ``x = y - (v . y) / (1 + v . z) z`` for ``B y = rhs``, ``B z = u``.
+    """
+    m = diagonal.size
+    gamma = -diagonal[0]
+    band = np.zeros((3, m))
+    band[0, 1:] = upper[:-1]
+    band[1] = diagonal
+    band[2, :-1] = lower[1:]
+    band[1, 0] -= gamma
+    band[1, -1] -= upper[-1] * lower[0] / gamma
+    u = np.zeros(m)
+    u[0], u[-1] = gamma, upper[-1]
+    v = np.zeros(m)
+    v[0], v[-1] = 1.0, lower[0] / gamma
+    solved = solve_banded((1, 1), band, np.column_stack([rhs.reshape(m, -1), u]))
+    y, z = solved[:, :-1], solved[:, -1]
+    x = y - np.outer(z, (v @ y) / (1.0 + v @ z))
+    return x.reshape(rhs.shape)
+
+
+def _periodic_cubic(data: np.ndarray, parameterization) -> BSplineCurve:
+    """The closed C2 cubic through the loop ``data (m, d)``, ``m >= 3``; see :func:`interpolating_bspline`."""
+    if np.array_equal(data[0], data[-1]):
+        data = data[:-1]
+    m = data.shape[0]
+    if m < 3:
+        raise GeometryError(f"points: a closed interpolating cubic needs at least 3 distinct points, got {m}")
+    t = data_parameters(np.concatenate([data, data[:1]]), parameterization)
+    period = t[-1]
+    knots = np.concatenate([t[m - 3 : m] - period, t, t[1:4] + period])
+    # At the simple knot t_k only N_k, N_(k+1), N_(k+2) are non-zero: row k couples c_k, c_(k+1), c_(k+2).
+    _, basis = basis_function_derivatives(knots, 3, t[:-1], 0)
+    shifted = solve_cyclic_tridiagonal(basis[:, 0, 0], basis[:, 0, 1], basis[:, 0, 2], data)
+    control = np.roll(shifted, 1, axis=0)  # shifted[k] = c_(k+1)
+    return BSplineCurve(np.concatenate([control, control[:3]]), knots, 3)
+
+
+def interpolating_bspline(
+    points, end_conditions: str = "natural", parameterization="chordal", tangents=None, periodic: bool = False
+) -> BSplineCurve:
     """The C2 cubic spline through ``points``, as a :class:`BSplineCurve` on ``[0, t_(m-1)]``.
 
     ``points``: ``(m, d)``, ``m >= 2`` (``m >= 4`` for ``"not-a-knot"``).
@@ -123,7 +169,23 @@ def interpolating_bspline(points, end_conditions: str = "natural", parameterizat
     in units per unit of the parameter ``t``) or ``"not-a-knot"`` (third
     derivative continuous at ``t_1`` and ``t_(m-2)``). ``m = 2`` natural is
     the straight segment; ``m = 2`` clamped the Hermite cubic.
+    ``periodic=True``: the closed C2 cubic through the loop (``m >= 3``
+    distinct points; a last point equal to the first is dropped), on
+    ``[0, T]`` with ``T`` the parameter after the closing step back to
+    ``points[0]``; it is C2 at the seam too. Its knots are the parameters
+    continued periodically, its ``m`` control points wrapped as in
+    :func:`geometry.periodic_bspline`, found from a cyclic tridiagonal system
+    (:func:`solve_cyclic_tridiagonal`, ``O(m)``). End conditions do not
+    apply (a closed curve has no ends).
     """
+    if not isinstance(periodic, (bool, np.bool_)):
+        raise GeometryError(f"periodic: expected True or False, got {periodic!r}")
+    if periodic:
+        if end_conditions != "natural" or tangents is not None:
+            raise GeometryError(
+                "periodic: a closed curve has no ends; leave end_conditions and tangents out with periodic=True"
+            )
+        return _periodic_cubic(as_points(points, "points", min_count=3), parameterization)
     if end_conditions not in END_CONDITIONS:
         allowed = ", ".join(repr(name) for name in END_CONDITIONS)
         raise GeometryError(f"end_conditions: unknown value {end_conditions!r}; use one of {allowed}")

@@ -286,7 +286,7 @@ def test_flatten_and_sampling_work_through_the_shared_contract():
     [
         (dict(control_points=[[0, 0], [1, 1], [2, 0]], degree=3), GeometryError, r"degree: a degree-3 B-spline needs at least 4 control points, got 3"),
         (dict(control_points=[[0, 0], [1, 1], [2, 0]], degree=0), GeometryError, r"degree: must be >= 1"),
-        (dict(control_points=[[0, 0], [1, 1], [2, 0]], degree=2, weights=[1, 0, 1]), GeometryError, r"weights: weights must be > 0, got .*0\.0.* at index \(1,\)"),
+        (dict(control_points=[[0, 0], [1, 1], [2, 0]], degree=2, weights=[1, -0.5, 1]), GeometryError, r"weights: B-spline weights must be >= 0, got -0\.5 at index \(1,\)"),
         (dict(control_points=[[0, 0], [1, 1], [2, 0]], degree=2, weights=[1, -2, 1]), GeometryError, r"weights: .*at index \(1,\)"),
         (dict(control_points=[[0, 0], [1, 1], [2, 0]], degree=2, weights=[1, 1]), GeometryError, r"weights: expected \(3,\) weights"),
         (dict(control_points=[[0, 0], [1, np.nan], [2, 0]], degree=2), GeometryError, r"control_points: non-finite value"),

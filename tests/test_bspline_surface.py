@@ -294,8 +294,8 @@ def test_bad_surfaces():
         BSplineSurface(net, ku[:-1], kv, 2, 1)
     with pytest.raises(GeometryError, match="knots_v: knots must be non-decreasing"):
         BSplineSurface(net, ku, [0, 0, 0.6, 0.4, 1], 2, 1)
-    with pytest.raises(GeometryError, match="weights must be > 0"):
-        BSplineSurface(net, ku, kv, 2, 1, np.r_[np.ones(11), 0.0].reshape(4, 3))
+    with pytest.raises(GeometryError, match="weights must be >= 0"):
+        BSplineSurface(net, ku, kv, 2, 1, np.r_[np.ones(11), -1.0].reshape(4, 3))
     with pytest.raises(GeometryError, match="weights"):
         BSplineSurface(net, ku, kv, 2, 1, np.ones((3, 4)))
     with pytest.raises(GeometryError, match="control_net"):
