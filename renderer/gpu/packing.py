@@ -145,6 +145,17 @@ def _check_primitives(items: list, name: str, kind: str, accepts, limit: int, pe
     return degrees
 
 
+def require_representable(points: np.ndarray, dtype, what: str) -> None:
+    """Raise GeometryError when ``points`` hold values beyond the working precision's range: the cast
+    would make them infinite and the kernels would compute NaN from them."""
+    largest = float(np.max(np.abs(points), initial=0.0))
+    limit = float(np.finfo(dtype).max)
+    if largest > limit:
+        hint = " or use precision='float64'" if np.dtype(dtype) == np.float32 else ""
+        raise GeometryError(f"{what}: control points reach {largest:.3g}, beyond the range of the GPU's "
+                            f"{np.dtype(dtype).name} ({limit:.3g}); the input overflows: scale it down{hint}")
+
+
 def _pack(items: list, what: str, dtype, degrees: np.ndarray, polynomial_points) -> PackedPrimitives:
     """Table rows ``(first_point, middle, middle, rational)`` and the homogeneous points of ``items``.
 
@@ -171,6 +182,7 @@ def _pack(items: list, what: str, dtype, degrees: np.ndarray, polynomial_points)
     first = np.concatenate([[0], np.cumsum(counts)[:-1]])
     middle = degrees if degrees.shape[1] == 2 else np.column_stack([degrees, np.full(len(items), dimension)])
     table = np.column_stack([first, middle, rational])
+    require_representable(points, dtype, what)
     return PackedPrimitives(table.astype(np.int32), points.astype(dtype), dimension, int(degrees.max()))
 
 
