@@ -284,8 +284,9 @@ def create_context(backend: str = "auto") -> moderngl.Context:
             continue
         _BACKEND_OF[ctx] = name
         return ctx
+    # The first line names every backend tried, so that a one-line report of the error is complete.
     raise ContextError(
-        "no OpenGL >= 4.3 core context available; tried:\n" + "\n".join(failures) + "\n"
+        f"no OpenGL >= 4.3 core context available; tried: {', '.join(order)}\n" + "\n".join(failures) + "\n"
         f"Install the packages of one backend, or set {BACKEND_ENV} to a backend that works here."
     )
 

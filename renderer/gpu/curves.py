@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from curvepatch.geometry import GeometryError
+from curvepatch.geometry.curve import Curve
 from curvepatch.geometry.tessellate import net_curve_count
 from curvepatch.geometry.validation import as_float_array, as_int, as_parameter, require_finite
 
@@ -39,6 +40,18 @@ def shares_parameters(layout) -> bool:
     if layout.single_pieces:
         return True
     return len(layout.pieces) == len(layout.breakpoints) and len(group_by_breakpoints(layout.breakpoints)) == 1
+
+
+def curve_list(curves) -> list:
+    """``curves`` (any iterable of :class:`geometry.Curve`) as a list; anything else is a GeometryError
+    naming its index."""
+    if isinstance(curves, (str, bytes)) or not hasattr(curves, "__iter__"):
+        raise GeometryError(f"curves: expected a sequence of curves (geometry.Curve), got {type(curves).__name__}")
+    curves = list(curves)
+    for k, curve in enumerate(curves):
+        if not isinstance(curve, Curve):
+            raise GeometryError(f"curves[{k}]: expected a curve (geometry.Curve), got {type(curve).__name__}")
+    return curves
 
 
 def _native(curve) -> bool:
@@ -104,7 +117,7 @@ class CurveEvaluation:
         """How the GPU sees ``curves`` at ``t``: ``(packed, piece, local, scale)``
         (see :meth:`renderer.gpu.evaluator.GpuEvaluator.curve_samples`)."""
         t = self.parameters(t, normalized)
-        layout = curve_layout(list(curves))
+        layout = curve_layout(curve_list(curves))
         packed = pack_pieces(layout.pieces, self.dispatcher.precision)
         piece, local, scale = self._locate(layout, t, normalized)
         return packed, piece, local.astype(self.dispatcher.dtype).astype(np.float64), scale
@@ -112,7 +125,7 @@ class CurveEvaluation:
     def evaluate(self, curves, t, order: int, method: str, normalized: bool) -> np.ndarray:
         """``d^order C / dt^order`` of every curve at every ``t``: ``(n_curves, len(t), d)``."""
         check_method(method)
-        curves = list(curves)
+        curves = curve_list(curves)
         t = self.parameters(t, normalized)
         if not curves:
             return np.zeros((0, t.size, 0))
@@ -173,7 +186,7 @@ class CurveEvaluation:
         """Run ``tess/curve.tese`` (isolines) over every Bezier piece of ``curves``
         (see :meth:`renderer.gpu.evaluator.GpuEvaluator.tessellate_curves`)."""
         level, tolerance = level_or_tolerance(level, tolerance)
-        curves = list(curves)
+        curves = curve_list(curves)
         native = next((c for c in curves if _native(c)), None)
         if native is not None:
             raise GeometryError(f"curves: {type(native).__name__} has no Bezier form to tessellate; use method='compute'")

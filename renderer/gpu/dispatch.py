@@ -25,7 +25,7 @@ import moderngl
 import numpy as np
 
 from curvepatch import shaders
-from curvepatch.geometry.validation import as_int
+from curvepatch.geometry.validation import GeometryError, as_int
 
 from curvepatch.renderer.gpu.context import gl_info, make_current
 from curvepatch.renderer.gpu.packing import GpuLimitError, PackedPrimitives, precision_dtype
@@ -56,13 +56,29 @@ def run_grid(kernel, items: int, group_size: int) -> None:
     kernel.run(*dispatch_grid(items, group_size))
 
 
-def check_written(out: np.ndarray, count: int) -> None:
-    """Raise if any of the ``count`` samples of ``out`` (``(count, ...)``) still holds the NaN poison."""
+#: Control points beyond this magnitude make float32 products (squares, Bernstein sums) overflow, so a
+#: NaN output of such input is the arithmetic's, not a thread the driver skipped.
+FLOAT32_SAFE_MAGNITUDE = 1e18
+
+
+def check_written(out: np.ndarray, count: int, packed: PackedPrimitives | None = None) -> None:
+    """Raise if any of the ``count`` samples of ``out`` (``(count, ...)``) still holds the NaN poison.
+
+    With ``packed`` (the dispatch's input), NaN outputs from control points beyond
+    :data:`FLOAT32_SAFE_MAGNITUDE` in float32 are a GeometryError saying the input overflows (a
+    kernel's own NaN cannot be told from the poison)."""
     # A NaN anywhere makes the sum NaN, so a finite sum proves every output written without a
     # boolean array the size of the outputs; a non-finite sum (NaN, or overflow) takes the exact check.
     if np.isfinite(out.sum()):
         return
     unwritten = np.isnan(out.reshape(count, -1)).any(axis=1)
+    if unwritten.any() and packed is not None and out.dtype == np.float32:
+        largest = float(np.max(np.abs(packed.control_points), initial=0.0))
+        if largest > FLOAT32_SAFE_MAGNITUDE:
+            raise GeometryError(
+                f"control points: {int(unwritten.sum())} of {count} results are NaN: the input overflows float32 "
+                f"arithmetic (coordinates reach {largest:.3g}, above {FLOAT32_SAFE_MAGNITUDE:g}); scale it down "
+                "or use precision='float64'")
     if unwritten.any():
         raise RuntimeError(
             f"GPU kernel left {int(unwritten.sum())} of {count} outputs unwritten (first: sample "
@@ -224,7 +240,7 @@ class Dispatcher:
         for indices, local, local_primitive in self.batches(packed, primitive, per_batch):
             out[indices] = self.dispatch_batch(shader, local, local_primitive, parameters[indices], indices.size,
                                                records, {**uniforms, "u_shared_parameters": 0})
-        check_written(out, count)
+        check_written(out, count, packed)
         return out
 
     def run_shared(self, shader, packed: PackedPrimitives, row_primitive: np.ndarray, parameters: np.ndarray,
@@ -256,5 +272,5 @@ class Dispatcher:
                     continue
                 values = self.dispatch_batch(shader, local, local_primitive, shared, indices.size * width, records, settings)
                 out[indices, column_lo : column_lo + width] = values.reshape(indices.size, width, records, 4)
-        check_written(out, rows * k)
+        check_written(out, rows * k, packed)
         return out
