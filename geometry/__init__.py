@@ -39,6 +39,8 @@ from .bspline_surface import (
     ruled,
     surface_of_revolution,
 )
+from .area import surface_area
+from .intersect import CurveIntersections, intersect_curves, self_intersections
 from .mesh import Mesh, load_mesh, load_obj, load_ply, load_stl
 from .models import DEMO_MODELS, TEA_SET, demo_model, tea_set, tea_set_path, teacup, teapot, teaspoon
 from .patch import BezierPatch

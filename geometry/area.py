@@ -18,7 +18,8 @@ from __future__ import annotations
 import numpy as np
 
 from .closest import patch_jet, patch_stack
-from .validation import GeometryError, positive_scalar
+from .patch import BezierPatch
+from .validation import GeometryError, as_instances, positive_scalar
 
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(8)
 _NODES = 0.5 * (_NODES + 1.0)
@@ -61,9 +62,7 @@ def surface_area(patches, tolerance: float = 1e-10) -> tuple[float, float]:
         raise GeometryError(
             f"tolerance: {tolerance!r} is below float64 round-off for an area; use >= {MIN_AREA_TOLERANCE}"
         )
-    patches = list(patches)
-    if not patches:
-        return 0.0, 0.0
+    patches = as_instances(patches, "patches", BezierPatch)
     nets = patch_stack(patches)
     if nets.shape[-1] - 1 < 2:
         raise GeometryError(f"patches: an area needs points of dimension >= 2, got {nets.shape[-1] - 1}")

@@ -243,6 +243,40 @@ class Curve(abc.ABC):
         lo, hi = self.domain
         return self.evaluate(np.linspace(lo, hi, n))
 
+    def project(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """Closest point (point inversion): the global nearest parameter of each query point.
+
+        ``points``: shape ``S + (d,)`` (one point: ``(d,)``). Returns
+        ``(t, distance)``, each of shape ``S``: the parameter in :attr:`domain`
+        of the nearest curve point and ``|C(t) - q|``. Global, not a local
+        Newton result: every critical point of the squared distance on every
+        Bezier piece is isolated by subdivision of its Bernstein form and
+        refined by safeguarded Newton, and piece ends are candidates too
+        (:mod:`geometry.closest`), so cusps, corners and queries on the
+        evolute (several equidistant nearest points; one is returned) are
+        handled. Vectorized over the query points.
+        """
+        from .closest import project_to_curve
+
+        return project_to_curve(self, points)
+
+    def intersections(self, other: "Curve", tolerance: float | None = None):
+        """Every intersection of this 2D curve with ``other`` (2D): a :class:`geometry.intersect.CurveIntersections`.
+
+        Points carry their parameters on both curves; tangential ones are
+        flagged, overlapping stretches reported as parameter ranges. See
+        :func:`geometry.intersect.intersect_curves` for ``tolerance``.
+        """
+        from .intersect import intersect_curves
+
+        return intersect_curves(self, other, tolerance)
+
+    def self_intersections(self, tolerance: float | None = None):
+        """Where this 2D curve crosses itself: :func:`geometry.intersect.self_intersections`."""
+        from .intersect import self_intersections
+
+        return self_intersections(self, tolerance)
+
     def flatten(self, tolerance: float) -> np.ndarray:
         """Polyline ``(m, d)`` within ``tolerance`` of the curve (max distance).
 
@@ -292,6 +326,27 @@ class NativeCurve(Curve):
     @abc.abstractmethod
     def glsl(self, name: str = "parametric") -> str:
         """GLSL 4.30 source of the curve's position and first two derivatives, prefixed ``name``."""
+
+    def project(self, points, tolerance: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Closest point of each query point, from the curve itself (no Bezier form to subdivide).
+
+        ``points``: ``S + (d,)``; returns ``(t, distance)``, each ``S``.
+        Guarantee: the distance is at most ``d* + 2 tolerance`` (``d*`` the
+        true distance): chords of :meth:`segment_bound` ``(tolerance)``
+        uniform segments bracket the nearest point, and Newton from every
+        chord within ``2 tolerance`` of the nearest one refines it to
+        round-off at an interior minimum (:func:`geometry.closest.project_to_native_curve`).
+        ``tolerance`` (object units) defaults to ``1e-9`` times the diagonal
+        of the box of 512 samples.
+        """
+        from .closest import project_to_native_curve
+
+        if tolerance is None:
+            samples = self.sample(_BOUND_SAMPLES)
+            diagonal = float(np.linalg.norm(samples.max(axis=0) - samples.min(axis=0)))
+            tolerance = 1e-9 * diagonal if diagonal > 0 else 1e-9
+        tolerance = positive_scalar(tolerance, "tolerance")
+        return project_to_native_curve(self, points, tolerance)
 
     def segment_bound(self, tolerance: float) -> int:
         """Uniform segments in ``t`` that keep the chords within ``tolerance`` (object units) of the curve.

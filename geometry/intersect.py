@@ -44,9 +44,9 @@ _MONOTONE_DEPTH = 12
 class CurveIntersections:
     """Intersections of two 2D curves (or of a curve with itself).
 
-    ``parameters``: ``(K, 2)``, the parameter on the first and on the second
-    curve (for a self-intersection, the two parameters, smaller first),
-    sorted by the first. ``points``: ``(K, 2)``, the points on the first
+    ``parameters``: ``(K, 2)``, the parameter on the first curve (``curve``)
+    and on the second (``other``); for a self-intersection the two
+    parameters, smaller first. Sorted by the first. ``points``: ``(K, 2)``, the points on the first
     curve. ``tangential``: ``(K,)`` bool, True where the tangents are
     parallel (to about ``sqrt(tolerance / size)``). ``overlaps``: ``(M, 2, 2)``,
     stretches where the curves coincide, ``[[s0, s1], [t0, t1]]`` (first
@@ -410,7 +410,7 @@ def _candidate_pairs(pa: _Pieces, pb: _Pieces, tolerance: float) -> np.ndarray:
     return np.argwhere(touch)
 
 
-def intersect_curves(first: "Curve", second: "Curve", tolerance: float | None = None) -> CurveIntersections:
+def intersect_curves(curve: "Curve", other: "Curve", tolerance: float | None = None) -> CurveIntersections:
     """Every intersection of two 2D curves in Bezier form (see the module docstring).
 
     ``tolerance`` (object units, default ``1e-10`` times the size of the
@@ -419,9 +419,9 @@ def intersect_curves(first: "Curve", second: "Curve", tolerance: float | None = 
     Returns a :class:`CurveIntersections` with parameters in each curve's
     own domain.
     """
-    _check_curve(first, "first")
-    _check_curve(second, "second")
-    pa, pb = _curve_pieces(first), _curve_pieces(second)
+    _check_curve(curve, "curve")
+    _check_curve(other, "other")
+    pa, pb = _curve_pieces(curve), _curve_pieces(other)
     tolerance = _tolerance(tolerance, pa, pb)
     return _intersect(pa, pb, _candidate_pairs(pa, pb, tolerance), tolerance, self_pairs=False)
 

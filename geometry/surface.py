@@ -49,6 +49,17 @@ class Surfaces(abc.ABC):
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned box ``(lo, hi)`` (each ``(d,)``) that contains the surfaces."""
 
+    def area(self, tolerance: float = 1e-10) -> float:
+        """Surface area (``d >= 2``) to relative ``tolerance`` (``>= 1e-14``).
+
+        Adaptive tensor Gauss-Legendre on the :meth:`to_bezier` patches with
+        an error estimate held below ``tolerance * area``
+        (:func:`geometry.area.surface_area`, which also returns the estimate).
+        """
+        from .area import surface_area
+
+        return surface_area(self.to_bezier(), tolerance)[0]
+
 
 class Surface(Surfaces):
     """One parametric surface ``S(u, v)`` on the rectangle :attr:`domain`, values in ``R^d``."""
@@ -69,6 +80,21 @@ class Surface(Surfaces):
     @abc.abstractmethod
     def normal(self, u, v):
         """Unit normals at ``(u, v)``: ``S + (3,)`` (3D surfaces)."""
+
+    def project(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """Closest point (point inversion) of each query point: the global nearest ``(u, v)``.
+
+        ``points``: ``S + (d,)``. Returns ``(uv, distance)``: ``S + (2,)``
+        parameters in :attr:`domain` and ``S`` distances ``|S(u, v) - q|``.
+        Subdivision of the :meth:`to_bezier` nets discards every sub-patch
+        whose net box is farther than a point already found, then projected
+        Newton runs from each survivor, clamped to its patch
+        (:func:`geometry.closest.project_to_patches`), so edges, corners and
+        degenerate corners (poles) are candidates like interior points.
+        """
+        from .closest import project_to_surface
+
+        return project_to_surface(self, points)
 
     def breakpoints(self) -> tuple[np.ndarray, np.ndarray]:
         """``(bu, bv)``: parameters between which :meth:`to_bezier`'s patches lie (ends included)."""

@@ -30,12 +30,12 @@ NAN, INF = math.nan, math.inf
 AUDITED_MODULES = {
     "bernstein", "bezier", "curve", "conics", "hermite", "flatten", "knots", "bspline", "spline_interpolation",
     "patch", "_surface", "bspline_surface", "patchset", "tessellate", "mesh", "models", "quaternion",
-    "expression", "parametric", "validation", "_rational",
+    "expression", "parametric", "validation", "_rational", "closest", "area", "intersect",
 }  # fmt: skip
 #: Public names with no input to validate: exception types, the result records of PatchSet and of curve
 #: families, and the abstract contracts (their kinds' rows test what each kind implements).
 NOT_CALLED = {"GeometryError", "DomainError", "ExpressionError", "SharedEdge", "EdgeContinuity", "BezierNets", "Curve",
-              "NativeCurve", "CurveFamily"}
+              "NativeCurve", "CurveFamily", "CurveIntersections"}
 
 
 def models():
@@ -460,6 +460,18 @@ ROWS = [
     case(G.load_ply, "/nonexistent.ply", name="/nonexistent.ply"),
     case(G.demo_model, "teapot", name="name"),
     case(G.demo_model, [], name="name"),
+    # -- closest points, intersections, areas --------------------------------------------------------
+    case(M.bezier.project, [0.5, 0.5, 0.5], name="points"),
+    case(M.parametric.project, [[0.5, NAN]], name="points"),
+    case(M.sphere.project, [[0.5, 0.5]], name="points"),
+    case(M.bezier.intersections, "curve", name="other"),
+    case(M.bezier.intersections, SEGMENT3, name="other"),
+    case(M.bezier.intersections, M.parametric, name="other"),
+    case(SEGMENT3.self_intersections, name="curve"),
+    case(G.intersect_curves, M.bezier, None, name="other"),
+    case(G.self_intersections, "curve", name="curve"),
+    case(M.sphere.area, 1e-16, name="tolerance"),
+    case(G.surface_area, [SEGMENT3], name="patches[0]"),
 ]
 
 
@@ -635,6 +647,16 @@ GENERATED = [
     *spec(G.patch_segment_counts, {"tolerance": "positive"}, patch=M.patch, tolerance=0.05),
     *spec(G.edge_segment_count, {"tolerance": "positive"}, patch=M.patch, edge="v1", tolerance=0.05),
     *spec(G.tessellation_levels, {"tolerance": "positive"}, patches=[M.patch], tolerance=0.05),
+    *spec(M.bezier.project, {"points": "array-an extra axis"}, points=[[0.5, 0.5]]),
+    *spec(M.parametric.project, {"points": "array-an extra axis", "tolerance": "positive-None"},
+          points=[[0.5, 0.5]], tolerance=1e-6),
+    *spec(M.patch.project, {"points": "array-an extra axis"}, points=[[0.0, 0.0, 0.0]]),
+    *spec(M.bezier.intersections, {"tolerance": "positive-None"}, other=M.bspline, tolerance=1e-9),
+    *spec(M.bezier.self_intersections, {"tolerance": "positive-None"}, tolerance=1e-9),
+    *spec(G.intersect_curves, {"tolerance": "positive-None"}, curve=M.bezier, other=M.bspline, tolerance=1e-9),
+    *spec(G.self_intersections, {"tolerance": "positive-None"}, curve=M.bezier, tolerance=1e-9),
+    *spec(M.sphere.area, {"tolerance": "positive"}, tolerance=1e-6),
+    *spec(G.surface_area, {"tolerance": "positive"}, patches=[M.patch], tolerance=1e-6),
     *spec(G.Mesh, {"positions": "array", "triangles": "array", "normals": OPTIONAL, "uvs": OPTIONAL},
           positions=np.eye(3), triangles=[[0, 1, 2]], normals=np.eye(3), uvs=np.eye(3)[:, :2]),
 ]
