@@ -21,7 +21,9 @@ import numpy as np
 
 from curvepatch.renderer.output.display import Image
 from curvepatch.renderer.output.images import unpremultiply
-from curvepatch.renderer.scene.scene import MAX_IMAGE_SIDE, PIPELINES, SceneError, image_side, sample_count
+from curvepatch.renderer.scene.camera import require_camera
+from curvepatch.renderer.scene.scene import (MAX_IMAGE_SIDE, PIPELINES, SceneError, image_side, require_scene,
+                                             sample_count)
 
 #: Largest tile side drawn at once (bounds the multisampled framebuffer's memory).
 DEFAULT_TILE = 2048
@@ -64,7 +66,7 @@ class RenderInfo:
 
 
 def _resolve_options(scene, width, height, samples, pipeline) -> tuple[int, int, int, str]:
-    settings = scene.settings
+    settings = require_scene(scene).settings
     width = image_side(settings.width if width is None else width, "width")
     height = image_side(settings.height if height is None else height, "height")
     samples = sample_count(settings.samples if samples is None else samples, "samples")
@@ -155,7 +157,7 @@ class OffscreenRenderer:
         consumer that writes bands as they come (:func:`~renderer.output.images.save_png_bands`) never
         holds the whole image. ``progress`` (a :class:`~renderer.output.progress.ProgressBar`) counts the
         tiles of a tiled render."""
-        camera = camera if camera is not None else self.camera()
+        camera = require_camera(camera) if camera is not None else self.camera()
         tw, th = self.tile
         count, done = len(self.tiles), 0
         for y0 in reversed(range(0, self.height, th)):

@@ -432,6 +432,14 @@ class CameraSpec:
         return require_finite_camera(camera)
 
 
+def require_camera(camera: Any, name: str = "camera") -> Camera:
+    """``camera`` when it is a :class:`Camera`, else a TypeError naming ``name``."""
+    if not isinstance(camera, Camera):
+        raise TypeError(f"{name}: expected a Camera (Camera.look_at, Camera.from_pose, or None for the scene's), "
+                        f"got {type(camera).__name__}")
+    return camera
+
+
 def require_finite_camera(camera: Camera) -> Camera:
     """``camera`` when its pose and lens are finite with ``0 < near < far``, else a SceneError: a fit to
     coordinates whose squares overflow, or clip planes beyond float64, ends here rather than as NaN pixels."""

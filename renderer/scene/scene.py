@@ -477,6 +477,14 @@ class RenderSettings:
         return cls(**clean), clean
 
 
+def require_scene(scene: Any, name: str = "scene") -> "Scene":
+    """``scene`` when it is a :class:`Scene`, else a TypeError naming ``name``."""
+    if not isinstance(scene, Scene):
+        raise TypeError(f"{name}: expected a Scene (Scene.load, Scene.from_json or Scene().add), "
+                        f"got {type(scene).__name__}")
+    return scene
+
+
 def uniform_level(value: Any, name: str) -> int:
     """Segments per curve piece / patch edge in uniform mode: an integer in ``[1, MAX_UNIFORM_LEVEL]``."""
     return fields.integer(value, name, minimum=1, maximum=MAX_UNIFORM_LEVEL)
