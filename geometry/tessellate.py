@@ -43,7 +43,13 @@ curve piece, patch interior and patch edge: :func:`net_segment_counts` is
 their CPU mirror, for planning draws and checking the GPU. In screen space
 each control point is projected to pixels and the net becomes rational
 with weights ``w * clip_w`` (perspective), so the rational bound applies
-there with the tolerance in pixels (:func:`level_nets`). The pieces of the
+there with the tolerance in pixels (:func:`level_nets`). A net with a
+weight ``<= 0`` leaves its hull and ``min w`` bounds nothing; where its
+denominator keeps one sign on the domain, a lower bound of ``|w|`` from
+subdividing ``w``'s Bernstein coefficients until they share a sign
+(:func:`net_denominator_bounds`, computed once per net and uploaded with it)
+takes ``w_min``'s place and ``R = max |w (P - C)| / w_min`` the hull
+radius's, since ``S - C = A / w`` (:func:`centred_level_nets`). The pieces of the
 bound are public so that other bounds can be built from them
 (:func:`hull_bounds`, :func:`quotient_rule_bounds`,
 :func:`curve_numerator`, :func:`inner_numerators`).
@@ -55,6 +61,7 @@ from __future__ import annotations
 import numpy as np
 
 from .validation import GeometryError, as_instances, as_int, positive_scalar
+from .bernstein import bernstein_min_abs
 from .bezier import BezierCurve
 from .flatten import segments_for_tolerance
 from .patch import BezierPatch, split_nets
@@ -69,6 +76,10 @@ MAX_SEGMENTS = 4096
 #: NURBS sphere patch: 34, 16, 13, 10 against a true max |S_uu| of 5.5 for 0..3 levels).
 POLYNOMIAL_BOUND_LEVELS = 1
 RATIONAL_BOUND_LEVELS = 3
+#: Halvings per direction before the lower bound of a patch's denominator gives up (it is then 0: no bound).
+DENOMINATOR_DEPTH = 24
+#: Pieces that search keeps at once before it gives up (a denominator that nearly vanishes along a curve).
+DENOMINATOR_PIECES = 1 << 14
 
 
 def edge_coefficients(homogeneous: np.ndarray, edge: str) -> np.ndarray:
@@ -145,7 +156,8 @@ def quotient_rule_bounds(first_a, second_a, first_w, second_w, radius, w_min) ->
     )
 
 
-def net_second_derivative_bounds(nets: np.ndarray, rational: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def net_second_derivative_bounds(nets: np.ndarray, rational: bool,
+                                 denominators=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(M_uu, M_uv, M_vv)``, each ``(N,)``, of stacked homogeneous nets ``(N, m + 1, n + 1, c)`` taken whole.
 
     Rows are ``(w P, w)``. Polynomial (``rational`` false): Wang's bound in
@@ -153,10 +165,21 @@ def net_second_derivative_bounds(nets: np.ndarray, rational: bool) -> tuple[np.n
     quotient-rule bound (:func:`quotient_rule_bounds`) with ``C`` the
     centre of each net's point box, ``A = w (P - C)``, ``R`` the largest
     ``|P - C|`` and ``w_min`` the smallest weight (a lower bound of ``w``
-    where all weights are > 0). What ``second_derivative_bounds`` of
-    ``lib/tess_levels.glsl`` computes.
+    where all weights are > 0). With ``denominators`` ``(N,)`` (each > 0) the
+    rows are centred, ``(A_i, w_i) = (w_i (P_i - C), w_i)`` for a centre ``C``
+    the caller chose (:func:`centred_level_nets`), and ``w_min`` is that lower
+    bound of ``|w|`` on the domain, ``R = max |A_i| / w_min`` (any weight
+    signs). What ``second_derivative_bounds`` of ``lib/tess_levels.glsl``
+    computes.
     """
     w = nets[..., -1]
+    if denominators is not None:
+        a = nets[..., :-1]
+        denominators = np.asarray(denominators, dtype=np.float64)
+        radius = np.sqrt(np.einsum("...c,...c->...", a, a)).reshape(a.shape[0], -1).max(axis=1) / denominators
+        first_a, second_a = hull_bounds(a)
+        first_w, second_w = hull_bounds(w[..., None])
+        return quotient_rule_bounds(first_a, second_a, first_w, second_w, radius, denominators)
     points = nets[..., :-1] / w[..., None]
     if not rational:
         return tuple(hull_bounds(points)[1].T)
@@ -392,6 +415,130 @@ def level_nets(nets: np.ndarray, projection=None, viewport=None) -> tuple[np.nda
     return screen, bounded
 
 
+def _tensor_min_abs(weights: np.ndarray, relative: float = 0.5) -> float:
+    """A lower bound of ``min |w(u, v)|`` on ``[0, 1]^2`` of the tensor-product Bernstein function with
+    coefficients ``weights`` ``(m + 1, n + 1)``; 0.0 where ``w`` may vanish.
+
+    :func:`geometry.bernstein.bernstein_min_abs` in two variables: a piece
+    whose coefficients share one strict sign bounds ``|w|`` there by its
+    smallest ``|c|`` (convex hull), and its corner coefficients are values
+    of ``w`` (an upper bound of the minimum, and a sign change or a zero
+    there means ``w`` vanishes). Pieces are quartered (de Casteljau at 1/2
+    along both directions) until every bound is within ``relative`` of the
+    best upper bound; 0.0 after :data:`DENOMINATOR_DEPTH` halvings or with
+    more than :data:`DENOMINATOR_PIECES` pieces left.
+    """
+    live = weights[None, :, :, None]
+    lower = upper = np.inf
+    for depth in range(DENOMINATOR_DEPTH + 1):
+        corners = live[:, [0, 0, -1, -1], [0, -1, 0, -1], 0]
+        if np.any(corners == 0.0) or (np.any(corners > 0.0) and np.any(corners < 0.0)):
+            return 0.0
+        upper = min(upper, float(np.abs(corners).min()))
+        values = live[..., 0].reshape(live.shape[0], -1)
+        signed = np.all(values > 0.0, axis=1) | np.all(values < 0.0, axis=1)
+        bound = np.where(signed, np.abs(values).min(axis=1), 0.0)
+        settled = signed & (bound >= relative * upper)
+        if settled.any():
+            lower = min(lower, float(bound[settled].min()))
+        live = live[~settled]
+        if not live.size:
+            return lower
+        if depth == DENOMINATOR_DEPTH or live.shape[0] > DENOMINATOR_PIECES:
+            return 0.0
+        halves = np.concatenate(split_nets(live, 1, 0.5))
+        live = np.concatenate(split_nets(halves, 2, 0.5))
+    return 0.0
+
+
+def net_denominator_bounds(nets, patches: bool) -> np.ndarray:
+    """Lower bounds of ``|w|`` on each net's domain, the values ``lib/buffers.glsl`` DENOMINATORS holds.
+
+    ``nets``: homogeneous ``(N, m + 1, n + 1, 4)`` (curves: ``n = 0``).
+    Returns ``(N,)`` for curves; ``(N, 5)`` for patches: the whole patch on
+    ``[0, 1]^2``, then each edge curve (:data:`EDGES` order). A net whose
+    weights are all > 0 gets its smallest weight (the convex hull); others
+    a lower bound from subdividing ``w``'s Bernstein coefficients until they
+    share a sign (:func:`geometry.bernstein.bernstein_min_abs`, within a
+    factor 2 of ``min |w|``), 0.0 where ``w`` may vanish (no level bound).
+    A curve's bound is the same for its reversed control points, so
+    patches that share an edge agree on it.
+    """
+    nets = np.asarray(nets, dtype=np.float64)
+    if nets.ndim != 4 or nets.shape[-1] != 4:
+        raise GeometryError(f"nets: expected homogeneous nets of shape (N, m + 1, n + 1, 4), got {nets.shape}")
+    if patches:
+        edges = [net_denominator_bounds(edge_coefficients(nets, edge)[:, :, None, :], False) for edge in EDGES]
+        return np.stack([_weights_min_abs(nets[..., 3], _tensor_min_abs), *edges], axis=1)
+    return _weights_min_abs(nets[..., 3], lambda w: bernstein_min_abs(w.reshape(-1)))
+
+
+def _weights_min_abs(weights: np.ndarray, search) -> np.ndarray:
+    """``min w`` per net ``(N, m + 1, n + 1)`` where all are > 0, else ``search(weights[k])``."""
+    bounds = weights.reshape(weights.shape[0], -1).min(axis=1)
+    for k in np.nonzero(~(bounds > 0.0))[0]:
+        bounds[k] = search(weights[k])
+    return bounds
+
+
+def centred_level_nets(nets: np.ndarray, object_bounds, projection=None, viewport=None) -> tuple:
+    """The level nets of nets with a weight ``<= 0``: ``(rows, denominators (N,), bounded (N,))``.
+
+    ``nets``: homogeneous ``(N, m + 1, n + 1, 4)``; ``object_bounds`` ``(N,)``
+    lower bounds of ``|w|`` on the domain (:func:`net_denominator_bounds`).
+    The rows are centred on ``C``, the midpoint of the first and last
+    control points: ``(w (P - C), w)`` in object space, with
+    ``object_bounds`` as denominators; with ``projection`` (``projection @
+    view @ model``) and ``viewport``, the clip image ``h' = MVP h`` of each
+    row ``h = (w P, w)`` as ``(h'_pixel - h'_w pixel(C), 0, h'_w)``, whose
+    denominator ``h'_w(t) = w(t) W(C(t))`` (``W`` the clip ``w``, row 3 of
+    ``MVP``) is at least ``b W(C) - |grad W| max |w (P - C)|``. A net has no
+    bound where its ``object_bound`` is 0 or, in screen space, that
+    denominator is not above ``1e-6 b max(1, |clip_xyz(C)|)``.
+    ``level_net`` of ``lib/tess_levels.glsl``.
+    """
+    nets = np.asarray(nets, dtype=np.float64)
+    object_bounds = np.asarray(object_bounds, dtype=np.float64)
+    bounded = object_bounds > 0.0
+    ends = np.stack([nets[:, 0, 0], nets[:, -1, -1]], axis=1)
+    end_w = np.where(ends[..., 3:] != 0.0, ends[..., 3:], 1.0)
+    centre = 0.5 * (ends[:, 0, :3] / end_w[:, 0] + ends[:, 1, :3] / end_w[:, 1])
+    a = nets[..., :3] - nets[..., 3:] * centre[:, None, None]
+    if projection is None:
+        return np.concatenate([a, nets[..., 3:]], axis=-1), np.where(bounded, object_bounds, 1.0), bounded
+    matrix, size = _projection(projection, viewport)
+    centre_clip = np.concatenate([centre, np.ones((len(centre), 1))], axis=1) @ matrix.T
+    centre_w = np.where(centre_clip[:, 3:] != 0.0, centre_clip[:, 3:], 1.0)
+    centre_pixel = (centre_clip[:, :2] / centre_w * 0.5 + 0.5) * size
+    clip = nets @ matrix.T
+    scaled = (clip[..., :2] * 0.5 + 0.5 * clip[..., 3:]) * size
+    rows = np.concatenate([scaled - clip[..., 3:] * centre_pixel[:, None, None], np.zeros(clip.shape[:-1] + (1,)),
+                           clip[..., 3:]], axis=-1)
+    a_max = np.linalg.norm(a, axis=-1).reshape(len(nets), -1).max(axis=1)
+    front = object_bounds * centre_clip[:, 3] - np.linalg.norm(matrix[3, :3]) * a_max
+    bounded &= front > 1e-6 * object_bounds * np.maximum(1.0, np.linalg.norm(centre_clip[:, :3], axis=1))
+    return rows, np.where(bounded, front, 1.0), bounded
+
+
+def _centred_numerators(nets: np.ndarray, object_bounds: np.ndarray, patches: bool, projection, viewport) -> np.ndarray:
+    """Count numerators of nets with a weight ``<= 0`` (as :func:`_numerators`): the whole net centred
+    (:func:`centred_level_nets`), each patch edge gathered on its own; NaN where no bound."""
+    whole = object_bounds[:, 0] if patches else object_bounds
+    rows, denominators, bounded = centred_level_nets(nets, whole, projection, viewport)
+    numerators = np.full((nets.shape[0], 6 if patches else 1), np.nan)
+    if bounded.any():
+        m_uu, m_uv, m_vv = net_second_derivative_bounds(rows[bounded], True, denominators[bounded])
+        if not patches:
+            numerators[bounded, 0] = curve_numerator(m_uu)
+            return numerators
+        numerators[bounded, :2] = np.stack(inner_numerators(m_uu, m_uv, m_vv), axis=1)
+        for e, edge in enumerate(EDGES):
+            curves = edge_coefficients(nets[bounded], edge)[:, :, None, :]
+            numerators[bounded, 2 + e] = _numerators(curves, False, projection, viewport, True,
+                                                     object_bounds[bounded, 1 + e])[:, 0]
+    return numerators
+
+
 def _net_numerators(nets: np.ndarray, rational: bool, patches: bool) -> np.ndarray:
     """Count numerators ``(N, 1)`` of curve nets or ``(N, 6)`` of patch nets (inner u, v, edges in EDGES order)."""
     m_uu, m_uv, m_vv = net_second_derivative_bounds(nets, rational)
@@ -405,7 +552,7 @@ def _net_numerators(nets: np.ndarray, rational: bool, patches: bool) -> np.ndarr
 
 
 def net_segment_counts(nets, tolerance: float, patches: bool, projection=None, viewport=None,
-                       rational=None) -> np.ndarray:
+                       rational=None, denominators=None) -> np.ndarray:
     """The segment counts the GPU's control stages compute from each net, real-valued: ``sqrt(numerator / tol)``.
 
     The CPU mirror of ``shaders/lib/tess_levels.glsl`` with
@@ -418,13 +565,17 @@ def net_segment_counts(nets, tolerance: float, patches: bool, projection=None, v
     :func:`level_nets`' screen nets, ``tolerance`` in pixels. ``rational``:
     per-net flags ``(N,)`` (or one bool) as the GPU's primitive table holds
     them, by default whether a weight differs from 1; screen nets are
-    always rational.
+    always rational. A net with a weight ``<= 0`` takes the centred bound
+    (:func:`centred_level_nets`) with its lower bounds of ``|w|``:
+    ``denominators`` as the GPU holds them (:func:`net_denominator_bounds`,
+    ``(N,)`` or ``(N, 5)``), by default computed here.
 
     Returns ``(N,)`` for curves (Wang's ``sqrt(M_uu / (8 tol))``), ``(N, 6)``
     for patches: the inner counts along ``u`` and ``v``
     (:func:`inner_numerators`), then each edge curve's own count in
     :data:`EDGES` order (``gl_TessLevelOuter`` order). NaN where
-    :func:`level_nets` finds no bound (the GPU takes its cap there).
+    :func:`level_nets` or :func:`centred_level_nets` finds no bound (the
+    GPU takes its cap there).
     """
     tolerance = positive_scalar(tolerance, "tolerance")
     nets = np.asarray(nets, dtype=np.float64)
@@ -434,18 +585,37 @@ def net_segment_counts(nets, tolerance: float, patches: bool, projection=None, v
     if rational is None:
         rational = np.any(nets[..., 3] != 1.0, axis=(1, 2))
     rational = np.broadcast_to(np.asarray(rational, dtype=bool), (count,))
+    if denominators is not None:
+        denominators = np.asarray(denominators, dtype=np.float64)
+        if denominators.shape != ((count, 5) if patches else (count,)):
+            raise GeometryError(f"denominators: expected shape {(count, 5) if patches else (count,)} (one bound "
+                                f"per {'patch and edge' if patches else 'net'}), got {denominators.shape}")
+    counts = np.sqrt(_numerators(nets, patches, projection, viewport, rational, denominators) / tolerance)
+    return counts if patches else counts[:, 0]
+
+
+def _numerators(nets: np.ndarray, patches: bool, projection, viewport, rational, denominators) -> np.ndarray:
+    """Count numerators ``(N, 6 or 1)`` of :func:`net_segment_counts` (``rational`` ``(N,)`` or a bool;
+    ``denominators`` as :func:`net_denominator_bounds` gives them, or ``None``: computed where needed)."""
+    count = nets.shape[0]
+    rational = np.broadcast_to(np.asarray(rational, dtype=bool), (count,))
+    # The control stages take the hull bound where every weight is > 0 (level_net), else the centred one.
+    positive = ~rational | np.all(nets[..., 3] > 0.0, axis=(1, 2))
     level, bounded = level_nets(nets, projection, viewport)
     if projection is not None:
         rational = np.ones(count, dtype=bool)
     numerators = np.full((count, 6 if patches else 1), np.nan)
     for flag in (False, True):
-        rows = np.nonzero(bounded & (rational == flag))[0]
+        rows = np.nonzero(bounded & positive & (rational == flag))[0]
         if rows.size == count:
             numerators[:] = _net_numerators(level, flag, patches)
         elif rows.size:
             numerators[rows] = _net_numerators(level[rows], flag, patches)
-    counts = np.sqrt(numerators / tolerance)
-    return counts if patches else counts[:, 0]
+    others = np.nonzero(~positive)[0]
+    if others.size:
+        bounds = net_denominator_bounds(nets[others], patches) if denominators is None else denominators[others]
+        numerators[others] = _centred_numerators(nets[others], bounds, patches, projection, viewport)
+    return numerators
 
 
 def whole_counts(counts) -> np.ndarray:
@@ -461,8 +631,10 @@ def _item_counts(item, tolerance, patches: bool, projection, viewport) -> np.nda
     counts = net_segment_counts(homogeneous_net(item)[None], tolerance, patches, projection, viewport,
                                 rational=item.is_rational)[0]
     if np.isnan(counts).any():
-        if item.is_rational and np.any(item.weights <= 0):
-            raise GeometryError("weights: a weight <= 0 has no quotient-rule level bound; give positive weights")
+        net = homogeneous_net(item)[None]
+        if item.is_rational and np.any(item.weights <= 0) and not np.all(net_denominator_bounds(net, patches) > 0):
+            raise GeometryError("weights: the denominator vanishes (or nearly) on the domain, so the level has no "
+                                "bound; give weights whose denominator keeps one sign")
         raise GeometryError("projection: a control point is at or behind the eye; screen-space levels need w > 0")
     return whole_counts(counts)
 

@@ -19,14 +19,13 @@ import numpy as np
 import pytest
 
 from curvepatch import geometry, shaders
-from curvepatch.geometry.tessellate import (homogeneous_net, net_curve_count, net_patch_counts, net_segment_counts,
-                                            whole_counts)
+from curvepatch.geometry.tessellate import (homogeneous_net, net_curve_count, net_denominator_bounds, net_patch_counts,
+                                            net_segment_counts, whole_counts)
+from curvepatch.renderer.gpu.packing import as_float32_below, denominator_bounds
 from curvepatch.renderer.scene.camera import Camera
 
 KERNEL = """#version 430
-#include "lib/buffers.glsl"
 #include "lib/tess_levels.glsl"
-#include "lib/tess_uniforms.glsl"
 #include "lib/curve_levels.glsl"
 
 layout(local_size_x = 64) in;
@@ -46,22 +45,22 @@ void main() {
     int m = p.degree_u;
     int n = p.degree_v;
     vec4 net[CURVEPATCH_TESS_NET_POINTS];
-    for (int i = 0; i <= m; ++i) {
-        for (int j = 0; j <= n; ++j) {
-            net[i * (n + 1) + j] = level_net_homogeneous(vec4(patch_control_point(p, i, j)), p.rational, bounded);
-        }
-    }
+    float denominator = level_net(p.first_point, 1, (m + 1) * (n + 1), p.rational, denominator_bounds[5 * k], net,
+                                  bounded);
     if (!bounded) {
         for (int c = 0; c < 6; ++c) levels[6 * k + c] = -1.0;
         return;
     }
     bool rational = p.rational || u_level_mode == CURVEPATCH_LEVELS_SCREEN;
     float tolerance = level_tolerance();
-    vec2 inner = patch_inner_counts(second_derivative_bounds(net, m, n, rational), tolerance);
+    vec2 inner = patch_inner_counts(second_derivative_bounds(net, m, n, rational, denominator), tolerance);
     levels[6 * k] = inner.x;
     levels[6 * k + 1] = inner.y;
     for (int e = 0; e < 4; ++e) {
-        levels[6 * k + 2 + e] = patch_edge_count(net, m, n, e, rational, tolerance);
+        // u_max_level = -1, u_subdivisions = 1: an edge with no bound gives -1.
+        levels[6 * k + 2 + e] = denominator > 0.0
+            ? patch_edge_level_count(p, e, denominator_bounds[5 * k + 1 + e], tolerance)
+            : patch_edge_count(net, m, n, e, rational, tolerance);
     }
 #endif
 }
@@ -85,7 +84,11 @@ def random_nets(rng, shape, count: int, rational: bool, spread: float) -> np.nda
     points = centres + rng.normal(0.0, spread, (count, *shape, 3))
     weights = rng.uniform(0.3, 3.0, (count, *shape, 1)) if rational else np.ones((count, *shape, 1))
     if rational:
-        weights[:: 7, 0, 0] = -0.5  # every 7th net has a weight <= 0: no bound there
+        inner = (1, min(1, shape[1] - 1))  # an inner point where the net has one (else an edge or a corner)
+        weights[:: 7, 0, 0] = -0.5  # a corner weight < 0: the denominator vanishes, no bound
+        weights[3:: 7, inner[0], inner[1]] = -0.2  # an inner weight < 0 (mostly w > 0 throughout)
+        weights[5:: 7, inner[0], inner[1]] = 0.0
+        weights[6:: 7] *= -1.0  # w < 0 throughout
     return np.concatenate([points * weights, weights], axis=-1).astype(np.float32).astype(np.float64)
 
 
@@ -100,17 +103,19 @@ def gpu_levels(ctx, groups, patches: bool, tolerance: float, mvp) -> np.ndarray:
             points.append(net.reshape(-1, 4))
             first += net.shape[0] * net.shape[1]
     table = np.asarray(rows, dtype=np.int32)
+    points = np.concatenate(points).astype(np.float32)
     kernel = shaders.compile_compute(ctx, shaders.preprocess(KERNEL, name="<level mirror>",
                                                              defines=PATCHES if patches else CURVES))
-    buffers = [ctx.buffer(table.tobytes()), ctx.buffer(np.concatenate(points).astype(np.float32).tobytes()),
-               ctx.buffer(reserve=table.shape[0] * (6 if patches else 1) * 4)]
-    for binding, buffer in zip(("PRIMITIVES", "CONTROL_POINTS", "OUTPUT"), buffers):
+    buffers = [ctx.buffer(table.tobytes()), ctx.buffer(points.tobytes()),
+               ctx.buffer(reserve=table.shape[0] * (6 if patches else 1) * 4),
+               ctx.buffer(denominator_bounds(table, points, patches).tobytes())]
+    for binding, buffer in zip(("PRIMITIVES", "CONTROL_POINTS", "OUTPUT", "DENOMINATORS"), buffers):
         buffer.bind_to_storage_buffer(shaders.binding(binding))
     screen = mvp is not None
     matrix = np.eye(4) if mvp is None else mvp
     uniforms = {"u_model": np.eye(4), "u_view": np.eye(4), "u_projection": matrix, "u_viewport": VIEWPORT,
                 "u_level_mode": 2 if screen else 1, "u_tolerance": tolerance, "u_tolerance_px": tolerance,
-                "u_primitive_count": table.shape[0]}
+                "u_primitive_count": table.shape[0], "u_max_level": -1.0, "u_subdivisions": 1}
     for name, value in uniforms.items():
         uniform = kernel.get(name, None)  # the compiler drops the uniforms a mode does not read
         if uniform is not None and np.ndim(value) == 2:
@@ -126,7 +131,9 @@ def gpu_levels(ctx, groups, patches: bool, tolerance: float, mvp) -> np.ndarray:
 
 def mirror_counts(groups, patches: bool, tolerance: float, mvp) -> np.ndarray:
     counts = [net_segment_counts(nets, tolerance, patches, mvp, None if mvp is None else VIEWPORT,
-                                 rational=bool(np.any(nets[..., 3] != 1.0))) for nets in groups]
+                                 rational=bool(np.any(nets[..., 3] != 1.0)),
+                                 denominators=as_float32_below(net_denominator_bounds(nets, patches)))
+              for nets in groups]
     return np.concatenate([c.reshape(len(c), -1) for c in counts]).reshape(-1, 6) if patches else np.concatenate(counts)
 
 
@@ -154,7 +161,14 @@ def test_the_cpu_mirror_gives_the_gpu_control_stages_counts(gl_context, patches,
     np.testing.assert_array_equal(gpu < 0, unbounded)  # the same nets have no bound
     rows = unbounded.all(axis=1) if patches else unbounded
     weights_at_or_below_zero = np.concatenate([np.any(nets[..., 3] <= 0, axis=(1, 2)) for nets in groups])
-    assert weights_at_or_below_zero.any() and np.all(rows[weights_at_or_below_zero])
+    vanishing = np.concatenate([net_denominator_bounds(nets, patches).reshape(len(nets), -1)[:, 0] == 0.0
+                                for nets in groups])
+    assert vanishing.any() and np.all(rows[vanishing])  # a denominator that vanishes has no bound
+    assert np.all(weights_at_or_below_zero[vanishing])
+    centred = weights_at_or_below_zero & ~vanishing  # weights <= 0, w away from 0: bounded in front of the eye
+    assert centred.sum() >= 20 and (~rows[centred]).mean() > (0.3 if "eye" in space else 0.7)
+    if space == "object":
+        assert not unbounded[centred].any()
     assert (rows & ~weights_at_or_below_zero).any() == ("eye" in space)  # control points behind the eye
     bounded = ~unbounded
     real = mirror[bounded]
@@ -176,9 +190,16 @@ def test_one_nets_counts_come_from_the_same_mirror():
     np.testing.assert_array_equal(
         np.concatenate([inner, outer]),
         whole_counts(net_segment_counts(homogeneous_net(patch)[None], 0.25, True, mvp, VIEWPORT)[0]))
+    # w = 1 - 3 t + 3 t^2 >= 1/4: a count from the centred bound, above the true need (the sampled curvature).
     curve = geometry.BezierCurve([[0.0, 0.0], [1.0, 2.0], [2.0, 0.0]], [1.0, -0.5, 1.0])
-    with pytest.raises(geometry.GeometryError, match="^weights: a weight <= 0"):
-        net_curve_count(curve, 0.1)
+    count = net_curve_count(curve, 0.1)
+    sampled = np.linalg.norm(curve.derivative(np.linspace(0.0, 1.0, 1001), 2), axis=-1).max()
+    assert count >= np.sqrt(sampled / 0.8) and count == whole_counts(
+        net_segment_counts(homogeneous_net(curve)[None], 0.1, False))[0]
+    # w(1/2) = -1/2: the denominator vanishes (a curve refuses such weights; a raw net has no bound).
+    vanishing = homogeneous_net(curve)[None] * np.array([1.0, 4.0, 1.0])[None, :, None, None]
+    assert net_denominator_bounds(vanishing, False)[0] == 0.0
+    assert np.isnan(net_segment_counts(vanishing, 0.1, False)).all()
     with pytest.raises(geometry.GeometryError, match="^projection: .*behind the eye"):
         net_curve_count(geometry.BezierCurve([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]), 0.1,
                         np.diag([1.0, 1.0, 1.0, -1.0]), VIEWPORT)

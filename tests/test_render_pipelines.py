@@ -78,25 +78,31 @@ def test_compute_pipeline_plans_the_tessellation_pipelines_curve_counts(ctx):
     assert segments["tessellation"] == segments["compute"] > 0
 
 
-def test_compute_pipeline_plans_a_negative_weight_curve_from_its_object_space_bound(ctx):
-    """A weight <= 0 voids the screen-space (quotient-rule) bound: the GPU count kernel's value is set
-    aside (NaN) and the piece gets the object-space fallback of its sampled curvature, as the CPU
-    mirror (geometry.tessellate.net_segment_counts) gives NaN there too."""
+def test_compute_pipeline_plans_a_negative_weight_curve_from_its_screen_space_bound(ctx):
+    """A weight <= 0 whose denominator stays away from 0 (w = 1 - 3 t + 3 t^2 >= 1/4) has a screen-space
+    bound: the quotient rule on the net centred on its ends, with the uploaded lower bound of |w|
+    (lib/tess_levels.glsl level_net). The GPU count kernel gives the CPU mirror's count
+    (geometry.tessellate.net_segment_counts), and both pipelines draw that many segments."""
     from curvepatch.renderer.pipelines.frame import FrameState
     from curvepatch.geometry.tessellate import net_segment_counts
 
     scene = _scene({"type": "bezier", "control_points": [[0, 0], [1, 2], [2, 0]], "weights": [1, -0.5, 1]})
-    with OffscreenRenderer(scene, 200, 160, samples=1, pipeline="compute", ctx=ctx) as off:
-        off.render()
-        drawable = off.renderer._items[0].curves
-        frame = FrameState(off.camera(), (200, 160), (200, 160), (0, 0), off.scene.lights, 0.125, None)
-        (nets,) = drawable.primitives.groups
-        assert np.isnan(net_segment_counts(nets, 0.125, False, frame.model_view_projection(off.scene.objects[0]),
-                                           (200, 160))).all()
-        assert np.isnan(drawable._screen_counts(frame, 0.125)).all()
-        tolerance = drawable.built.tolerance
-        fallback = int(np.ceil(np.sqrt(drawable.primitives.bounds[0] / (8.0 * tolerance))))
-        assert off.renderer.stats.segments == fallback > 1
+    segments = {}
+    for pipeline in ("compute", "tessellation"):
+        with OffscreenRenderer(scene, 200, 160, samples=1, pipeline=pipeline, ctx=ctx) as off:
+            off.render()
+            segments[pipeline] = off.renderer.stats.segments
+            if pipeline == "compute":
+                drawable = off.renderer._items[0].curves
+                frame = FrameState(off.camera(), (200, 160), (200, 160), (0, 0), off.scene.lights, 0.125, None)
+                (nets,) = drawable.primitives.groups
+                (denominators,) = drawable.primitives.group_denominators
+                mirror = net_segment_counts(nets, 0.125, False, frame.model_view_projection(off.scene.objects[0]),
+                                            (200, 160), denominators=denominators)
+                gpu = drawable._screen_counts(frame, 0.125)
+                assert np.isfinite(mirror).all() and np.array_equal(gpu, np.maximum(1.0, np.ceil(mirror)))
+    # Above the level cap the tessellation pipeline splits the piece into S sub-domains, each level rounded up.
+    assert segments["compute"] > 32 and 0 <= segments["tessellation"] - segments["compute"] <= segments["compute"] / 30
 
 # -- silhouette against the CPU reference ------------------------------------------------------------------
 

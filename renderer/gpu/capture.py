@@ -23,6 +23,7 @@ import numpy as np
 
 from curvepatch.geometry import GeometryError
 from curvepatch.geometry.tessellate import EDGES
+from curvepatch import shaders
 from curvepatch.geometry.validation import as_int, positive_scalar
 from curvepatch.shaders import compile_program
 
@@ -31,6 +32,9 @@ from curvepatch.renderer.gpu.dispatch import BINDING_CONTROL_POINTS, BINDING_OUT
 from curvepatch.renderer.gpu.levels import subdivisions_for, uniform_starts
 from curvepatch.renderer.gpu.packing import GpuLimitError, PackedPrimitives, curve_program_defines, patch_program_defines
 from curvepatch.renderer.gpu.uniforms import set_uniforms
+
+#: The lower bounds of each net's denominator that the control stages' level bound reads (lib/buffers.glsl).
+BINDING_DENOMINATORS = shaders.binding("DENOMINATORS")
 
 #: Finest tessellation grid ``N`` that ``method="tessellation"`` searches for the requested parameters.
 MAX_GRID = 4096
@@ -214,6 +218,7 @@ class Capturer:
             BINDING_PRIMITIVES: self.ctx.buffer(np.ascontiguousarray(packed.table, dtype=np.int32).tobytes()),
             BINDING_CONTROL_POINTS: self.ctx.buffer(np.ascontiguousarray(packed.control_points).tobytes()),
             BINDING_OUTPUT: self.ctx.buffer(head.tobytes() + np.zeros(capacity, dtype=record).tobytes()),
+            BINDING_DENOMINATORS: self.ctx.buffer(packed.denominator_bytes()),
         }
         try:
             for binding, buffer in buffers.items():

@@ -9,7 +9,12 @@ Layout (std430, shared with the render pipelines):
   ``vec4`` (``float32``) or ``dvec4`` (``float64`` programs), a piece's
   ``degree + 1`` points in order, a patch's net row-major
   (``first_point + i * (degree_v + 1) + j``). 2D data has ``z = 0``,
-  polynomial data ``w = 1``.
+  polynomial data ``w = 1``;
+* binding 8, the denominator bounds (:attr:`PackedPrimitives.denominators`):
+  float32 lower bounds of ``|w|`` over each primitive's domain, one per curve
+  piece, five per patch (the patch, then its edges), that the level bound of
+  the control stages takes for nets with a weight <= 0
+  (:func:`geometry.tessellate.net_denominator_bounds`, rounded down).
 
 Mixed degrees share one buffer, so one dispatch or draw handles them all.
 Every curve kind arrives through its exact :meth:`Curve.to_bezier` pieces;
@@ -31,6 +36,7 @@ import numpy as np
 from curvepatch.geometry import BezierCurve, BezierPatch, GeometryError
 from curvepatch.geometry.curve import Curve
 from curvepatch.geometry.surface import Surface
+from curvepatch.geometry.tessellate import net_denominator_bounds
 
 #: Highest curve degree the GPU kernels take (``CURVEPATCH_MAX_POINTS`` = 32 in the curve programs).
 MAX_CURVE_DEGREE = 31
@@ -93,13 +99,23 @@ class PackedPrimitives:
     ``table``: ``(count, 4)`` int32 rows as in the module doc;
     ``control_points``: ``(points, 4)`` homogeneous, float32 or float64;
     ``dimension``: coordinates of the data (1 to 3); ``max_degree``: the
-    largest degree (per direction for patches) in the batch.
+    largest degree (per direction for patches) in the batch;
+    ``denominators``: float32 ``(count,)`` for curve pieces or ``(count, 5)``
+    for patches (:func:`denominator_bounds`), ``None`` for data whose levels
+    need none (polynomial, or not drawn with levels).
     """
 
     table: np.ndarray
     control_points: np.ndarray
     dimension: int
     max_degree: int
+    denominators: np.ndarray | None = None
+
+    def denominator_bytes(self) -> bytes:
+        """The DENOMINATORS buffer's contents: at least one float (a buffer cannot be empty), 0 (no bound)
+        without :attr:`denominators`."""
+        values = np.zeros(1) if self.denominators is None or not self.denominators.size else self.denominators
+        return np.ascontiguousarray(values, dtype=np.float32).tobytes()
 
     @property
     def count(self) -> int:
@@ -145,6 +161,30 @@ def _check_primitives(items: list, name: str, kind: str, accepts, limit: int, pe
     return degrees
 
 
+def as_float32_below(values) -> np.ndarray:
+    """``values`` as float32, each rounded toward 0 where the nearest float32 lies above it (a lower bound
+    stays one)."""
+    values = np.asarray(values, dtype=np.float64)
+    rounded = values.astype(np.float32)
+    return np.where(rounded.astype(np.float64) > values, np.nextafter(rounded, np.float32(0.0)), rounded)
+
+
+def denominator_bounds(table: np.ndarray, points: np.ndarray, patches: bool) -> np.ndarray:
+    """The DENOMINATORS values of packed data (float32 ``(count,)`` or ``(count, 5)``): 1 for polynomial
+    primitives, :func:`geometry.tessellate.net_denominator_bounds` of the packed (rounded) weights of
+    rational ones, rounded down to float32."""
+    count = table.shape[0]
+    bounds = np.ones((count, 5) if patches else count)
+    rational = np.nonzero(table[:, 3] != 0)[0]
+    shapes = table[:, 1:3] + 1 if patches else np.stack([table[:, 1] + 1, np.ones(count, np.int64)], 1)
+    for shape in np.unique(shapes[rational], axis=0):
+        rows = rational[np.all(shapes[rational] == shape, axis=1)]
+        index = table[rows, 0][:, None] + np.arange(int(shape[0] * shape[1]))[None, :]
+        nets = points[index].astype(np.float64).reshape(len(rows), int(shape[0]), int(shape[1]), 4)
+        bounds[rows] = net_denominator_bounds(nets, patches)
+    return as_float32_below(bounds)
+
+
 def require_representable(points: np.ndarray, dtype, what: str) -> None:
     """Raise GeometryError when ``points`` hold values beyond the working precision's range: the cast
     would make them infinite and the kernels would compute NaN from them."""
@@ -181,9 +221,12 @@ def _pack(items: list, what: str, dtype, degrees: np.ndarray, polynomial_points)
         points[:, 3] = 1.0
     first = np.concatenate([[0], np.cumsum(counts)[:-1]])
     middle = degrees if degrees.shape[1] == 2 else np.column_stack([degrees, np.full(len(items), dimension)])
-    table = np.column_stack([first, middle, rational])
+    table = np.column_stack([first, middle, rational]).astype(np.int32)
     require_representable(points, dtype, what)
-    return PackedPrimitives(table.astype(np.int32), points.astype(dtype), dimension, int(degrees.max()))
+    points = points.astype(dtype)
+    patches = degrees.shape[1] == 2
+    return PackedPrimitives(table, points, dimension, int(degrees.max()),
+                            denominator_bounds(table, points.astype(np.float32), patches))
 
 
 def pack_pieces(pieces: Sequence[BezierCurve], precision: str = "float32") -> PackedPrimitives:

@@ -142,7 +142,7 @@ class ComputeCurves(_KernelMesh, CurveDrawable):
         """Per-piece screen-space counts from ``compute/curve_counts.comp``, the control stage's own GLSL run
         as a kernel (its CPU mirror, :func:`geometry.tessellate.net_segment_counts`, is too slow per frame for
         hair-sized objects). NaN where no screen-space bound exists, as there: a control point behind the eye,
-        or a weight <= 0."""
+        or a piece with a weight <= 0 that is not wholly in front of it."""
         count = self.primitives.count
         self.counts = reserve_buffer(self.ctx, self.counts, 4 * count)
         kernel = self.pipeline.kernel("compute/curve_counts.comp", defines=self.primitives.curve_defines())

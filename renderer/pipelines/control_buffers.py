@@ -3,7 +3,8 @@
 The ``tessellation`` and ``compute`` pipelines read curves and patches from
 the storage buffers of ``shaders/lib/buffers.glsl``, packed by
 :mod:`renderer.gpu.packing` (binding 0 the primitive table, binding 1 the
-homogeneous control points). The ``cpu`` pipeline binds the patch buffers
+homogeneous control points, binding 8 the lower bounds of each net's
+denominator that the level bound takes where a weight is <= 0). The ``cpu`` pipeline binds the patch buffers
 too, for the per-pixel curvature colour. A control-point edit rewrites the
 buffers (``GpuPrimitives.update_*``), it does not rebuild the draw.
 
@@ -49,6 +50,7 @@ from curvepatch.renderer.gpu.packing import PackedPrimitives, curve_layout, curv
 PRIMITIVES_BINDING = shaders.binding("PRIMITIVES")
 CONTROL_POINTS_BINDING = shaders.binding("CONTROL_POINTS")
 PIECE_CURVE_BINDING = shaders.binding("PIECE_CURVES")
+DENOMINATORS_BINDING = shaders.binding("DENOMINATORS")
 #: ``u_level_mode`` values of ``lib/tess_uniforms.glsl``: uniform levels, levels from a pixel tolerance.
 LEVELS_UNIFORM, LEVELS_SCREEN = 0, 2
 #: Parameters where bend bounds are estimated by sampling (pieces without a closed-form bound).
@@ -177,6 +179,7 @@ class GpuPrimitives:
         self.table: moderngl.Buffer | None = None
         self.points: moderngl.Buffer | None = None
         self.piece_curves: moderngl.Buffer | None = None
+        self.denominators: moderngl.Buffer | None = None
         self.count = 0
         self.max_degree = 0
         self.bounds = np.zeros(0)
@@ -184,6 +187,7 @@ class GpuPrimitives:
         self.curve_of_piece = np.zeros(0, dtype=np.int32)
         self.is_patches = False
         self.groups: list[np.ndarray] = []
+        self.group_denominators: list[np.ndarray | None] = []
         self.extent: NetExtent | None = None
 
     def curve_defines(self) -> dict[str, int]:
@@ -246,6 +250,7 @@ class GpuPrimitives:
         self.table = write_buffer(self.ctx, self.table, np.ascontiguousarray(packed.table, dtype=np.int32).tobytes())
         self.points = write_buffer(self.ctx, self.points,
                              np.ascontiguousarray(packed.control_points, dtype=np.float32).tobytes())
+        self.denominators = write_buffer(self.ctx, self.denominators, packed.denominator_bytes())
         self.count = packed.count
         self.max_degree = packed.max_degree
         self.pieces = list(pieces)
@@ -253,11 +258,13 @@ class GpuPrimitives:
         table, points = packed.table, packed.control_points.astype(np.float64)
         shapes = table[:, 1:3] + 1 if self.is_patches else np.stack([table[:, 1] + 1, np.ones(len(table), int)], 1)
         self.groups = []
+        self.group_denominators = []
         for shape in np.unique(shapes, axis=0):
             rows = np.nonzero(np.all(shapes == shape, axis=1))[0]
             size = int(shape[0] * shape[1])
             index = table[rows, 0][:, None] + np.arange(size)[None, :]
             self.groups.append(points[index].reshape(len(rows), int(shape[0]), int(shape[1]), 4))
+            self.group_denominators.append(None if packed.denominators is None else packed.denominators[rows])
         self.extent = NetExtent.of(self.groups, self.is_patches)
 
     def screen_subdivisions(self, mvp: np.ndarray, viewport, tolerance_px: float, cap: int) -> int:
@@ -274,8 +281,9 @@ class GpuPrimitives:
         """The largest per-direction segment count the GPU's control stage will ask for
         (:func:`geometry.tessellate.net_segment_counts` over every net of this object)."""
         best = 1.0
-        for nets in self.groups:
-            counts = net_segment_counts(nets, tolerance_px, self.is_patches, mvp, viewport)
+        for nets, denominators in zip(self.groups, self.group_denominators):
+            counts = net_segment_counts(nets, tolerance_px, self.is_patches, mvp, viewport,
+                                        denominators=denominators)
             finite = counts[np.isfinite(counts)]
             if finite.size:
                 best = max(best, float(finite.max()))
@@ -284,14 +292,15 @@ class GpuPrimitives:
     def bind(self) -> None:
         self.table.bind_to_storage_buffer(PRIMITIVES_BINDING)
         self.points.bind_to_storage_buffer(CONTROL_POINTS_BINDING)
+        self.denominators.bind_to_storage_buffer(DENOMINATORS_BINDING)
         if self.piece_curves is not None:
             self.piece_curves.bind_to_storage_buffer(PIECE_CURVE_BINDING)
 
     def release(self) -> None:
-        for buffer in (self.table, self.points, self.piece_curves):
+        for buffer in (self.table, self.points, self.piece_curves, self.denominators):
             if buffer is not None:
                 buffer.release()
-        self.table = self.points = self.piece_curves = None
+        self.table = self.points = self.piece_curves = self.denominators = None
 
 
 def parametric_source(curve, main: str):

@@ -3,8 +3,9 @@
 // < u_piece_count of the bound primitives, the screen-space count the
 // tessellation pipeline's control stage computes (lib/curve_levels.glsl,
 // u_level_mode = screen, same uniforms), written at the output binding, or
-// -1 where it has no bound (a control point behind the eye, a weight <= 0:
-// the CPU then uses the object-space bound). The host sums them into the
+// -1 where it has no bound (a control point behind the eye, a piece that is
+// not wholly in front of it, a denominator that may vanish: the CPU then
+// uses the object-space bound). The host sums them into the
 // plan that compute/mesh_curves.comp fills.
 #include "lib/curve_levels.glsl"
 #include "lib/grid.glsl"

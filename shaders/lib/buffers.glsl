@@ -24,6 +24,12 @@
 // MESH_INDICES (6)       the index buffer a mesh kernel writes (compute/mesh_*.comp).
 // MESH_PLAN (7)          a mesh kernel's plan, one ivec4 per primitive: where its
 //                        vertices and indices go and how many (compute/mesh_*.comp).
+// DENOMINATORS (8)       the level bound's lower bounds of |w| on a primitive's domain
+//                        (renderer/gpu/packing.py, lib/tess_levels.glsl level_net):
+//                        one float per curve piece; five per patch, at 5 * index +
+//                        0 for the whole patch and 1 + e for edge e in gl_TessLevelOuter
+//                        order (u = 0, v = 0, u = 1, v = 1). 0 where w may vanish; read
+//                        only for nets with a weight <= 0.
 //
 // In float64 programs (CURVEPATCH_FLOAT64) the control points are dvec4.
 
@@ -35,6 +41,7 @@
 #define CURVEPATCH_BINDING_PIECE_CURVES 5
 #define CURVEPATCH_BINDING_MESH_INDICES 6
 #define CURVEPATCH_BINDING_MESH_PLAN 7
+#define CURVEPATCH_BINDING_DENOMINATORS 8
 
 #include "precision.glsl"
 
@@ -44,6 +51,10 @@ layout(std430, binding = CURVEPATCH_BINDING_PRIMITIVES) readonly buffer Curvepat
 
 layout(std430, binding = CURVEPATCH_BINDING_CONTROL_POINTS) readonly buffer CurvepatchControlPoints {
     realvec4 control_points[];
+};
+
+layout(std430, binding = CURVEPATCH_BINDING_DENOMINATORS) readonly buffer CurvepatchDenominators {
+    float denominator_bounds[];
 };
 
 struct CurvePiece {

@@ -4,8 +4,11 @@
 // lib/tess_uniforms.glsl). Shared by the tessellation pipeline's control
 // stage (tess/curve.tesc) and the compute pipeline's count kernel
 // (compute/curve_counts.comp), so both plan the same counts from the same
-// float32 arithmetic. `bounded` turns false where no bound exists: a control
-// point behind the eye (screen mode), or a weight <= 0.
+// float32 arithmetic. A piece with a weight <= 0 takes its uploaded lower
+// bound of |w| (lib/buffers.glsl DENOMINATORS; lib/tess_levels.glsl
+// level_net). `bounded` turns false where no bound exists: a control point
+// behind the eye (screen mode, weights > 0), a piece whose denominator may
+// vanish, or one with a weight <= 0 not wholly in front of the eye.
 //
 // Included first, it sizes the level nets (lib/tess_levels.glsl) for curve
 // pieces of up to CURVEPATCH_MAX_POINTS points (default 32; the program
@@ -24,20 +27,17 @@
 #ifndef CURVEPATCH_TESS_COLUMNS
 #define CURVEPATCH_TESS_COLUMNS 1
 #endif
-#include "buffers.glsl"
 #include "tess_levels.glsl"
-#include "tess_uniforms.glsl"
 
 float curve_segment_count(int primitive, inout bool bounded) {
     CurvePiece piece = curve_piece(primitive);
     vec4 net[CURVEPATCH_TESS_NET_POINTS];
-    for (int i = 0; i <= piece.degree; ++i) {
-        net[i] = level_net_homogeneous(vec4(control_points[piece.first_point + i]), piece.rational, bounded);
-    }
+    float denominator = level_net(piece.first_point, 1, piece.degree + 1, piece.rational,
+                                  denominator_bounds[primitive], net, bounded);
     if (!bounded) {
         return 0.0;
     }
     bool rational = piece.rational || u_level_mode == CURVEPATCH_LEVELS_SCREEN;
-    BendBounds bounds = second_derivative_bounds(net, piece.degree, 0, rational);
+    BendBounds bounds = second_derivative_bounds(net, piece.degree, 0, rational, denominator);
     return segment_count(bounds.uu / 8.0, level_tolerance());
 }

@@ -5,9 +5,7 @@
 // (gl_TessCoord.xy = (u, v) in tess/patch.tese); inner[0] runs along u.
 // Sub-domains on the patch boundary take the edge's own count, inner
 // sub-domain borders the patch's inner count: both sides of every border agree.
-#include "lib/buffers.glsl"
 #include "lib/tess_levels.glsl"
-#include "lib/tess_uniforms.glsl"
 
 layout(vertices = 1) out;
 
@@ -45,18 +43,15 @@ void main() {
     int n = p.degree_v;
     bool bounded = true;
     vec4 net[CURVEPATCH_TESS_NET_POINTS];
-    for (int i = 0; i <= m; ++i) {
-        for (int j = 0; j <= n; ++j) {
-            net[i * (n + 1) + j] = level_net_homogeneous(vec4(patch_control_point(p, i, j)), p.rational, bounded);
-        }
-    }
+    float denominator = level_net(p.first_point, 1, (m + 1) * (n + 1), p.rational,
+                                  denominator_bounds[5 * v_primitive[0]], net, bounded);
     if (!bounded) {
         set_levels(u_max_level, u_max_level, u_max_level, u_max_level, u_max_level, u_max_level);
         return;
     }
     bool rational = p.rational || u_level_mode == CURVEPATCH_LEVELS_SCREEN;
     float tolerance = level_tolerance();
-    BendBounds bounds = second_derivative_bounds(net, m, n, rational);
+    BendBounds bounds = second_derivative_bounds(net, m, n, rational, denominator);
     vec2 inner = patch_inner_counts(bounds, tolerance);
     float inner_u = inner.x;
     float inner_v = inner.y;
@@ -69,7 +64,10 @@ void main() {
     while (edges != 0) {
         int e = findLSB(edges);
         edges &= edges - 1;
-        float count = patch_edge_count(net, m, n, e, rational, tolerance);
+        // A net with a weight <= 0 is centred on its own corners: each edge is gathered on its own.
+        float count = denominator > 0.0
+            ? patch_edge_level_count(p, e, denominator_bounds[5 * v_primitive[0] + 1 + e], tolerance)
+            : patch_edge_count(net, m, n, e, rational, tolerance);
         if (e == 0) edge_u0 = count;
         if (e == 1) edge_v0 = count;
         if (e == 2) edge_u1 = count;
