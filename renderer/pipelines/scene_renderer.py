@@ -11,8 +11,9 @@ and opacity: overlapping segments, round joins and translucent strokes never
 double-blend. With depth (3D curves, hair), strokes are drawn twice: the
 opaque core writes depth, then the anti-aliased rim blends without writing it.
 All colour output is premultiplied alpha (blend ``ONE, ONE_MINUS_SRC_ALPHA``).
-Captions (an object's ``label``, :mod:`renderer.scene.captions`) come last: their
-CPU-rasterized masks go through the same layer and composite pass.
+Captions (an object's ``label``, :mod:`renderer.scene.captions`) and then the
+scene's legend (:mod:`renderer.scene.legend`) come last: their CPU-rasterized
+masks go through the same layer and composite pass.
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ from curvepatch.renderer.pipelines.style_uniforms import (STROKE_CORE, STROKE_LA
                                                           stroke_uniforms, surface_uniforms)
 from curvepatch.renderer.pipelines.surface_curvature import curvature_reference
 from curvepatch.renderer.scene.camera import Camera
-from curvepatch.renderer.scene.captions import boxes_overlap, caption_points, place
+from curvepatch.renderer.scene import legend
+from curvepatch.renderer.scene.captions import Caption, boxes_overlap, caption_points, place
 from curvepatch.renderer.scene.overlays import LineSet, Overlays, curve_overlays, surface_overlays, to_3d
 from curvepatch.renderer.scene.styles import LineStyle
 
@@ -113,6 +115,7 @@ class SceneRenderer:
         self._counter = PrimitiveCounter(ctx)
         self.stats = DrawStats()
         self._counts_pending = False
+        self._legend_pieces: tuple[tuple, list[Caption]] | None = None  # (what they depend on, pieces)
 
     # -- resources ---------------------------------------------------------------------------------
     def sync(self) -> None:
@@ -218,7 +221,9 @@ class SceneRenderer:
         self.ctx.disable(moderngl.DEPTH_TEST)
         for item in visible:
             self._draw_without_depth(framebuffer, frame, common, item)
-        self._draw_captions(framebuffer, frame, [item for item in visible if item.caption_points is not None])
+        captions = [place(item.obj.label, item.caption_points, frame.camera, frame.image_size, self.scene.background)
+                    for item in visible if item.caption_points is not None]
+        self._draw_masks(framebuffer, frame, [c for c in captions if c is not None] + self.legend_pieces(frame.image_size))
         self.ctx.disable(moderngl.BLEND)
         self._counts_pending = True
         return self.counted_stats() if wait_for_counts else self.stats
@@ -369,34 +374,50 @@ class SceneRenderer:
         self._composite_vao.render(moderngl.TRIANGLES, vertices=3)
         ctx.scissor = None
 
-    def _draw_captions(self, framebuffer, frame: FrameState, items: list[_Item]) -> None:
-        """The items' captions (:mod:`renderer.scene.captions`): each mask goes into the layer where it falls in
-        this target, then the composite pass blends it in the label's colour. Masks are uploaded together
-        before their composites (an upload into a texture that pending draws read makes the driver wait),
-        unless one would overwrite another's pixels before those were composited."""
+    def legend_pieces(self, image_size: tuple[int, int]) -> list[Caption]:
+        """The scene legend's pieces (:func:`renderer.scene.legend.layout`) for an image of ``image_size``
+        pixels: one entry per visible surface shaded by curvature or zebra, with the curvature scale its
+        shader is given; none when the scene has no legend. Laid out again only when something changed."""
+        spec = self.scene.legend
+        if spec is None:
+            return []
+        pairs = [(item.obj, item.curvature_scale) for item in self._items if item.obj.visible]
+        entries = legend.entries(pairs)
+        key = (spec, tuple(entries), tuple(image_size), self.scene.background)
+        if self._legend_pieces is None or self._legend_pieces[0] != key:
+            self._legend_pieces = (key, legend.layout(spec, entries, tuple(image_size), self.scene.background))
+        return self._legend_pieces[1]
+
+    def _draw_masks(self, framebuffer, frame: FrameState, pieces: list[Caption]) -> None:
+        """Captions and legend pieces, in order: each mask goes into the layer where it falls in this target,
+        then the composite pass blends it in its colour. Masks are uploaded together before their
+        composites (an upload into a texture that pending draws read makes the driver wait), unless one
+        would overwrite another's pixels before those were composited."""
         (w, h), (_, image_height), (tx, ty) = frame.viewport, frame.image_size, frame.tile_offset
         layer = self._layer_for((w, h))
-        pending: list[tuple[tuple[int, int, int, int], tuple]] = []
+        pending: list[tuple[tuple[int, int, int, int], tuple[int, int, int, int], tuple]] = []  # written, mask, colour
 
         def composite_pending() -> None:
-            for box, color in pending:
+            for _, box, color in pending:
                 self._composite(framebuffer, layer, (w, h), box, color, 1.0)
             pending.clear()
 
-        for item in items:
-            caption = place(item.obj.label, item.caption_points, frame.camera, frame.image_size,
-                            self.scene.background)
-            if caption is None:
-                continue
+        for caption in pieces:
             rows, columns = caption.mask.shape
             x0, y0 = caption.x - tx, image_height - caption.y - rows - ty  # GL: the mask's bottom-left here
             cx0, cy0, cx1, cy1 = max(x0, 0), max(y0, 0), min(x0 + columns, w), min(y0 + rows, h)
             if cx1 <= cx0 or cy1 <= cy0:
                 continue
-            box = (cx0, cy0, cx1 - cx0, cy1 - cy0)
-            if any(boxes_overlap(box, other) for other, _ in pending):
+            # The mask goes into the layer inside a frame of zero coverage one pixel wide, and the composite
+            # is scissored to the mask: multisampled scissoring (llvmpipe's) lets some samples of the pixel
+            # row and column just outside the scissor box through, and there they must read no coverage.
+            bx0, by0, bx1, by1 = max(cx0 - 1, 0), max(cy0 - 1, 0), min(cx1 + 1, w), min(cy1 + 1, h)
+            written = (bx0, by0, bx1 - bx0, by1 - by0)
+            if any(boxes_overlap(written, other) for other, _, _ in pending):
                 composite_pending()
-            visible_part = caption.mask[::-1][cy0 - y0:cy1 - y0, cx0 - x0:cx1 - x0]  # bottom row first
-            layer.texture.write(np.ascontiguousarray(visible_part).tobytes(), viewport=box, alignment=1)
-            pending.append((box, caption.color))
+            framed = np.zeros((by1 - by0, bx1 - bx0), dtype=np.uint8)
+            framed[cy0 - by0:cy1 - by0, cx0 - bx0:cx1 - bx0] = \
+                caption.mask[::-1][cy0 - y0:cy1 - y0, cx0 - x0:cx1 - x0]  # bottom row first
+            layer.texture.write(framed.tobytes(), viewport=written, alignment=1)
+            pending.append((written, (cx0, cy0, cx1 - cx0, cy1 - cy0), caption.color))
         composite_pending()

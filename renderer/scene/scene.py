@@ -43,6 +43,7 @@ from curvepatch.geometry.validation import GeometryError
 from curvepatch.renderer.scene import fields
 from curvepatch.renderer.scene.camera import CameraSpec
 from curvepatch.renderer.scene.fields import SceneError
+from curvepatch.renderer.scene.legend import Legend
 from curvepatch.renderer.scene.kinds import (CURVE, CURVES, OBJECT_KINDS, SURFACE, Key, LoadContext, ObjectKind,
                                              register)
 from curvepatch.renderer.scene.styles import (AUTO_COLORS, DEFAULT_LIGHTS, PAPER, PALETTE, Background, CurveStyle, DirectionalLight, Label,
@@ -512,7 +513,7 @@ def sample_count(value: Any, name: str) -> int:
 
 # -- the scene ---------------------------------------------------------------------------------
 
-SCENE_KEYS = ("version", "title", "camera", "lights", "background", "settings", "objects")
+SCENE_KEYS = ("version", "title", "camera", "lights", "background", "settings", "legend", "objects")
 
 
 class Scene:
@@ -525,19 +526,27 @@ class Scene:
     arguments: ``scene.add(curve, color="crimson", width=3)``.
 
     ``objects``: geometry objects, object dictionaries or :class:`SceneObject`;
-    ``camera``, ``lights``, ``background`` and ``settings`` take the file
-    format's JSON values (``settings={"width": 800}``) or the parsed objects.
+    ``camera``, ``lights``, ``background``, ``settings`` and ``legend`` take
+    the file format's JSON values (``settings={"width": 800}``, ``legend=True``)
+    or the parsed objects. ``legend``: a colour bar with the value range for
+    every surface shaded ``"curvature"`` or ``"zebra"`` (:mod:`renderer.scene.legend`).
     """
 
     def __init__(self, objects=(), camera: CameraSpec | Mapping | None = None,
                  lights: tuple[DirectionalLight, ...] | list | None = None, background: Background | Any = None,
                  settings: RenderSettings | Mapping | None = None, title: str | None = None,
-                 base_dir: Path | str | None = None):
+                 base_dir: Path | str | None = None, legend: Legend | bool | Mapping | None = None):
         self.context = LoadContext(Path(base_dir) if base_dir is not None else Path.cwd())
         self.objects: list[SceneObject] = []
         self._lights_json: list | None = None
         self._background_json: Any = None
         self._settings_json: dict[str, Any] = {}
+        self._legend_json: Any = None
+        if legend is not None and not isinstance(legend, Legend):
+            self._legend_json = fields.to_json(legend)
+            legend = Legend.from_json(self._legend_json, "legend")
+        #: The legend drawn with the image (:class:`renderer.scene.legend.Legend`), or None (the default).
+        self.legend: Legend | None = legend
         if camera is not None and not isinstance(camera, CameraSpec):
             camera = CameraSpec.from_json(fields.to_json(camera), "camera")
         if lights is not None and not all(isinstance(light, DirectionalLight) for light in lights):
@@ -673,6 +682,9 @@ class Scene:
             scene._background_json = fields.to_json(top["background"])
         if "settings" in top:
             scene.settings, scene._settings_json = RenderSettings.from_json(top["settings"], "settings")
+        if "legend" in top:
+            scene.legend = Legend.from_json(top["legend"], "legend")
+            scene._legend_json = fields.to_json(top["legend"])
         objects = top["objects"]
         if not isinstance(objects, (list, tuple)):
             raise SceneError(f"objects: expected a list of objects, got {fields._kind(objects)}")
@@ -731,6 +743,9 @@ class Scene:
             out["background"] = self._background_json
         if self._settings_json:
             out["settings"] = self._settings_json
+        if self.legend is not None or self._legend_json is not None:
+            kept = self._legend_json is not None and Legend.from_json(self._legend_json) == self.legend
+            out["legend"] = self._legend_json if kept else (self.legend.to_json() or True) if self.legend else False
         out["objects"] = [o.to_json(base) for o in self.objects]
         return out
 
