@@ -27,6 +27,7 @@ import numpy as np
 from .validation import GeometryError, as_float_array, as_int, as_points, require_finite
 from .bspline import BSplineCurve
 from .catmull_rom import knot_gaps, parameterization_alpha
+from .kappa import _solve_tridiagonal
 from .knots import basis_function_derivatives
 
 #: Accepted ``end_conditions`` of :func:`interpolating_bspline`.
@@ -110,33 +111,6 @@ def data_parameters(points: np.ndarray, parameterization) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(gaps)])
 
 
-def solve_cyclic_tridiagonal(lower: np.ndarray, diagonal: np.ndarray, upper: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """Solve ``lower_k x_(k-1) + diagonal_k x_k + upper_k x_(k+1) = rhs_k``, indices mod ``m`` (``m >= 3``).
-
-    Sherman-Morrison: the matrix is a tridiagonal ``B`` plus the rank-one
-    ``u v^T`` that puts ``lower_0`` and ``upper_(m-1)`` into its corners,
-    with ``u = (g, 0, .., upper_(m-1))``, ``v = (1, 0, .., lower_0 / g)``,
-    ``g = -diagonal_0``; two banded solves (:func:`solve_banded`) give
-    ``x = y - (v . y) / (1 + v . z) z`` for ``B y = rhs``, ``B z = u``.
-    """
-    m = diagonal.size
-    gamma = -diagonal[0]
-    band = np.zeros((3, m))
-    band[0, 1:] = upper[:-1]
-    band[1] = diagonal
-    band[2, :-1] = lower[1:]
-    band[1, 0] -= gamma
-    band[1, -1] -= upper[-1] * lower[0] / gamma
-    u = np.zeros(m)
-    u[0], u[-1] = gamma, upper[-1]
-    v = np.zeros(m)
-    v[0], v[-1] = 1.0, lower[0] / gamma
-    solved = solve_banded((1, 1), band, np.column_stack([rhs.reshape(m, -1), u]))
-    y, z = solved[:, :-1], solved[:, -1]
-    x = y - np.outer(z, (v @ y) / (1.0 + v @ z))
-    return x.reshape(rhs.shape)
-
-
 def _periodic_cubic(data: np.ndarray, parameterization) -> BSplineCurve:
     """The closed C2 cubic through the loop ``data (m, d)``, ``m >= 3``; see :func:`interpolating_bspline`."""
     if np.array_equal(data[0], data[-1]):
@@ -149,7 +123,10 @@ def _periodic_cubic(data: np.ndarray, parameterization) -> BSplineCurve:
     knots = np.concatenate([t[m - 3 : m] - period, t, t[1:4] + period])
     # At the simple knot t_k only N_k, N_(k+1), N_(k+2) are non-zero: row k couples c_k, c_(k+1), c_(k+2).
     _, basis = basis_function_derivatives(knots, 3, t[:-1], 0)
-    shifted = solve_cyclic_tridiagonal(basis[:, 0, 0], basis[:, 0, 1], basis[:, 0, 2], data)
+    lower, diagonal, upper = basis[:, 0, 0], basis[:, 0, 1], basis[:, 0, 2]
+    shifted = np.column_stack(
+        [_solve_tridiagonal(lower, diagonal, upper, data[:, k], cyclic=True) for k in range(data.shape[1])]
+    )
     control = np.roll(shifted, 1, axis=0)  # shifted[k] = c_(k+1)
     return BSplineCurve(np.concatenate([control, control[:3]]), knots, 3)
 
@@ -175,7 +152,7 @@ def interpolating_bspline(
     ``points[0]``; it is C2 at the seam too. Its knots are the parameters
     continued periodically, its ``m`` control points wrapped as in
     :func:`geometry.periodic_bspline`, found from a cyclic tridiagonal system
-    (:func:`solve_cyclic_tridiagonal`, ``O(m)``). End conditions do not
+    (Sherman-Morrison over Thomas, shared with the kappa-curves, ``O(m)``). End conditions do not
     apply (a closed curve has no ends).
     """
     if not isinstance(periodic, (bool, np.bool_)):
