@@ -89,3 +89,62 @@ def test_the_captured_polyline_is_within_the_tolerance_of_the_exact_curve(ctx, w
     assert error <= tolerance * 1.01, f"w = {w}: chord error {error:.3g} above the tolerance {tolerance}"
     if w <= -0.5:
         assert len(t) - 1 > evaluator.level_cap  # more than one sub-domain at the cap
+
+
+def _patch_net() -> np.ndarray:
+    """A biquadratic net ``(3, 3, 4)``, rows ``(w P, w)``: an inner and an edge weight < 0, the denominator
+    at least 0.2 on ``[0, 1]^2`` (float32-exact, as the GPU holds it)."""
+    u, v = np.meshgrid(np.linspace(0.0, 2.0, 3), np.linspace(0.0, 2.0, 3), indexing="ij")
+    points = np.stack([u, v, 0.3 * (u - 1.0) ** 2 - 0.2 * u * v], axis=-1)
+    weights = np.ones((3, 3))
+    weights[1, 1] = -0.5
+    weights[0, 1] = -0.5  # on the edge u = 0
+    return np.concatenate([points * weights[..., None], weights[..., None]], axis=-1).astype(np.float32)
+
+
+def _surface(net: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    from curvepatch.geometry.bernstein import bernstein
+
+    homogeneous = np.einsum("ki,kj,ijc->kc", bernstein(2, uv[:, 0]), bernstein(2, uv[:, 1]), net.astype(np.float64))
+    return homogeneous[:, :3] / homogeneous[:, 3:]
+
+
+def test_a_patch_with_a_negative_weight_is_tessellated_at_its_bound_levels(ctx):
+    """The patch control stage takes the centred bound for a net with weights < 0 (the CPU mirror's counts,
+    so the capture splits it into sub-domains), and each captured edge polyline stays within the tolerance
+    of the exact edge curve (the edge u = 0 has a weight < 0 itself; the others are gathered on their own)."""
+    from curvepatch.geometry.tessellate import EDGES, net_segment_counts, whole_counts
+    from curvepatch.renderer.gpu.levels import subdivisions_for
+    from curvepatch.renderer.gpu.packing import PackedPrimitives, denominator_bounds
+
+    net = _patch_net()
+    table = np.array([[0, 2, 2, 1]], dtype=np.int32)
+    points = net.reshape(-1, 4)
+    packed = PackedPrimitives(table, points, 3, 2, denominator_bounds(table, points, True))
+    assert packed.denominators[0, 0] >= 0.1 and packed.denominators[0, 1] > 0.0  # bounded away from 0
+    tolerance = 2e-3
+    counts = whole_counts(net_segment_counts(net[None].astype(np.float64), tolerance, True,
+                                             denominators=packed.denominators)[0])
+    evaluator = GpuEvaluator(ctx)
+    cap = evaluator.level_cap
+    subdivisions = subdivisions_for(int(counts.max()), cap)
+    assert subdivisions > 1  # the levels exceed the cap: split into sub-domains
+    capture = evaluator.capturer.capture("patch", packed, subdivisions, cap, tolerance)
+    exact = _surface(net, capture.parameters)
+    assert np.abs(capture.positions - exact).max() < 1e-4
+    s = np.linspace(0.0, 1.0, 33)[None, :, None]
+    for k, edge in enumerate(EDGES):
+        rows = capture.edge_rows(0, edge)
+        along = 1 if edge[0] == "u" else 0  # the edge u = c runs along v
+        # Sub-domains that meet on the edge each captured their shared corner: one row per parameter.
+        _, distinct = np.unique(capture.parameters[rows, along], return_index=True)
+        order = rows[distinct]
+        uv = capture.parameters[order]
+        # Sub-domain s of S takes ceil(count / S) segments of the edge's own count (tess/patch.tesc).
+        assert len(order) - 1 == subdivisions * -(-counts[2 + k] // subdivisions)
+        between = uv[:-1, None] + (uv[1:] - uv[:-1])[:, None] * s
+        vertices = capture.positions[order]
+        chords = vertices[:-1, None] + (vertices[1:] - vertices[:-1])[:, None] * s
+        curve = _surface(net, between.reshape(-1, 2)).reshape(chords.shape)
+        error = np.linalg.norm(curve - chords, axis=-1).max()
+        assert error <= tolerance * 1.01, f"edge {edge}: chord error {error:.3g} above {tolerance}"
