@@ -296,9 +296,43 @@ def project_to_pieces(pieces, points: np.ndarray) -> tuple[np.ndarray, np.ndarra
         ru = np.concatenate(roots_u)
         where = projected_jet(h[rp], ru, 0)[0]
         best.offer(rq, np.sum((where - points[rq]) ** 2, axis=-1), rp, ru)
-    u = best.local[:, 0]
+    u = _polish(h[best.piece], points, best.local[:, 0])
     where = projected_jet(h[best.piece], u, 0)[0]
     return best.piece, u, np.linalg.norm(where - points, axis=-1)
+
+
+#: Half-width of the bracket in which :func:`_polish` minimizes the distance itself.
+_POLISH_WIDTH = 1e-3
+_GOLDEN = 0.5 * (3.0 - 5.0**0.5)
+
+
+def _polish(h: np.ndarray, points: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Golden-section search of ``|P(u) - q|^2`` itself around each ``u``, kept only where it gets closer.
+
+    A root of ``g`` is only as accurate as ``g`` is well conditioned: at a
+    cusp touched by the query (a triple root) that is round-off^(1/3).
+    The distance evaluated directly resolves the point to round-off.
+    """
+    def value(x):
+        return np.sum((projected_jet(h, x, 0)[0] - points) ** 2, axis=-1)
+
+    lo = np.maximum(u - _POLISH_WIDTH, 0.0)
+    hi = np.minimum(u + _POLISH_WIDTH, 1.0)
+    x1 = lo + _GOLDEN * (hi - lo)
+    x2 = hi - _GOLDEN * (hi - lo)
+    f1, f2 = value(x1), value(x2)
+    for _ in range(45):
+        left = f1 <= f2
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+        new_x = np.where(left, lo + _GOLDEN * (hi - lo), hi - _GOLDEN * (hi - lo))
+        new_f = value(new_x)
+        x1, x2, f1, f2 = (
+            np.where(left, new_x, x2), np.where(left, x1, new_x), np.where(left, new_f, f2), np.where(left, f1, new_f),
+        )
+    candidate = np.where(f1 <= f2, x1, x2)
+    better = value(candidate) < value(u)
+    return np.where(better, candidate, u)
 
 
 def project_to_curve(curve: "Curve", points) -> tuple[np.ndarray, np.ndarray]:

@@ -349,6 +349,7 @@ def _collect(pa, pb, starts_i, starts_j, starts_s, starts_t, overlap_list, toler
     # Merge candidates that reach the same point at nearby parameters on both curves (a joint of two
     # pieces, neighbouring sub-pairs); the same point at distant parameters is a separate intersection.
     radius = np.where(tangential, np.sqrt(tolerance * size), 100.0 * tolerance)
+    period_a, period_b = _period(pa, tolerance), _period(pb, tolerance)
     taken = np.zeros(ts.size, dtype=bool)
     chosen = []
     for k in np.argsort(ts, kind="stable"):
@@ -357,8 +358,8 @@ def _collect(pa, pb, starts_i, starts_j, starts_s, starts_t, overlap_list, toler
         r = np.maximum(radius, radius[k])
         close = ~taken & (np.linalg.norm(point - point[k], axis=-1) <= r)
         with np.errstate(invalid="ignore"):
-            close &= ~(np.abs(ts - ts[k]) * np.minimum(speed_a, speed_a[k]) > 10.0 * r)
-            close &= ~(np.abs(tt - tt[k]) * np.minimum(speed_b, speed_b[k]) > 10.0 * r)
+            close &= ~(_gap(ts, ts[k], period_a) * np.minimum(speed_a, speed_a[k]) > 10.0 * r)
+            close &= ~(_gap(tt, tt[k], period_b) * np.minimum(speed_b, speed_b[k]) > 10.0 * r)
         close[k] = True
         group = np.flatnonzero(close)
         taken[group] = True
@@ -369,6 +370,20 @@ def _collect(pa, pb, starts_i, starts_j, starts_s, starts_t, overlap_list, toler
         np.stack([ts[chosen], tt[chosen]], axis=-1).reshape(-1, 2), point[chosen].reshape(-1, 2),
         tangential[chosen], overlaps,
     )
+
+
+def _period(pieces: _Pieces, tolerance: float) -> float:
+    """The parameter width of a closed curve (its ends meet within ``tolerance``), else ``inf``."""
+    c = pieces.coefficients
+    start, end = c[0, 0, :-1] / c[0, 0, -1], c[-1, -1, :-1] / c[-1, -1, -1]
+    closed = np.linalg.norm(start - end) <= tolerance and pieces.ranges[0, 0] < pieces.ranges[-1, 1]
+    return float(pieces.ranges[-1, 1] - pieces.ranges[0, 0]) if closed else np.inf
+
+
+def _gap(values: np.ndarray, value: float, period: float) -> np.ndarray:
+    """Parameter distances, measured around the closed curve when ``period`` is finite."""
+    gap = np.abs(values - value)
+    return np.minimum(gap, period - gap) if np.isfinite(period) else gap
 
 
 def _extent(pieces: _Pieces) -> float:
