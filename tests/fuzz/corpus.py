@@ -1,0 +1,60 @@
+"""The reproducers of the reliability report, kept as fuzzing corpus: each must end as a valid, non-blank
+image or a documented error, in time, with no file left (``tests/test_fuzz.py`` runs them all; the
+file-system and signal faults are in ``tests/test_faults.py``)."""
+
+from __future__ import annotations
+
+import json
+
+from curvepatch.geometry import tea_set_path
+
+
+def _scene(*objects, **top) -> str:
+    return json.dumps({"objects": list(objects), **top})
+
+
+_TEAPOT = {"type": "patch_set", "model": "teapot"}
+_CIRCLE = {"type": "circle", "center": [0, 0], "radius": 1}
+
+#: name -> scene JSON text.
+SCENES: dict[str, str] = {
+    "nested brackets 100000 deep": "[" * 100_000 + "]" * 100_000,
+    "nested objects 100000 deep": '{"objects": ' + '{"a": ' * 100_000 + "1" + "}" * 100_001,
+    "radius 1 followed by 400 zeros": '{"objects": [{"type": "circle", "center": [0, 0], "radius": 1'
+                                      + "0" * 400 + "}]}",
+    "parametric domain [0, 1e308]": _scene({"type": "parametric", "x": "cos(t)", "y": "sin(t)", "domain": [0, 1e308]}),
+    "preset parameter named name": _scene({"type": "parametric", "preset": "circle", "parameters": {"name": 1}}),
+    "degree 499 Bezier": _scene({"type": "bezier", "control_points": [[i, (i * 7919) % 13] for i in range(500)]}),
+    "translated to 1e200": _scene({**_CIRCLE, "transform": {"translate": [1e200, 0]}}),
+    "coordinate 2e300": _scene({"type": "bezier", "control_points": [[0, 0], [2e300, 1], [1, 0]]}),
+    "major radius 1e308": _scene({"type": "torus", "center": [0, 0, 0], "major_radius": 1e308, "minor_radius": 0.3}),
+    "translate [1e308, 0]": _scene({**_CIRCLE, "transform": {"translate": [1e308, 0]}}),
+    "scale 1e-300": _scene({**_CIRCLE, "transform": {"scale": 1e-300}}),
+    "teapot times 1e300": _scene({**_TEAPOT, "transform": {"scale": 1e300}}),
+    "pole between samples": _scene({"type": "parametric", "x": "t", "y": "1/(t - 0.1234567)", "domain": [0, 1]}),
+    "closed B-spline with explicit knots": _scene({"type": "bspline", "closed": True, "degree": 3,
+                                                   "control_points": [[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]],
+                                                   "knots": [0, 0, 0, 0, 0.5, 1, 1, 1, 1]}),
+}
+
+_TEXT = tea_set_path("teacup").read_text(encoding="ascii")
+_LINES = _TEXT.splitlines()
+_VERTEX_COUNT_LINE = next(i for i, line in enumerate(_LINES[1:], 1) if "," not in line)
+
+
+def _with_line(index: int, text: str) -> str:
+    lines = list(_LINES)
+    lines[index] = text
+    return "\n".join(lines) + "\n"
+
+
+#: name -> patch-file text.
+PATCH_FILES: dict[str, str] = {
+    "vertex count 1000000000": _with_line(_VERTEX_COUNT_LINE, "1000000000"),
+    "vertex count 10^20": _with_line(_VERTEX_COUNT_LINE, str(10**20)),
+    "patch count 10^20": _with_line(0, str(10**20)),
+    "patch index 10^30": _with_line(1, ",".join([str(10**30)] + _LINES[1].split(",")[1:])),
+    "a 5000-digit vertex count": _with_line(_VERTEX_COUNT_LINE, "9" * 5000),
+}
+
+__all__ = ["SCENES", "PATCH_FILES"]
