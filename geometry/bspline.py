@@ -15,7 +15,19 @@ import math
 
 import numpy as np
 
-from .validation import GeometryError, as_float_array, as_instances, as_int, as_points, as_weights, require_finite
+from .validation import (
+    DomainError,
+    GeometryError,
+    as_float_array,
+    as_instances,
+    as_int,
+    as_parameter,
+    as_points,
+    as_scalar,
+    as_weights,
+    positive_scalar,
+    require_finite,
+)
 from ._rational import Rational, control_from, curve_derivatives, project
 from .bezier import BezierCurve
 from .conics import circular_arc
@@ -34,7 +46,6 @@ from .knots import (
 from .knots import insert_knot as _insert_knot_array
 from . import bspline_ops
 from .bernstein import elevate_degree
-from .validation import DomainError, as_parameter, as_scalar, positive_scalar
 
 #: Relative distance allowed between the end of one Bezier piece and the start of the next in ``from_bezier``.
 JOIN_TOLERANCE = 1e-12

@@ -54,8 +54,11 @@ def deviation_bound(original: np.ndarray, approximation: np.ndarray, rational: b
     points = original[used][:, :-1] / w_original[used][:, None]
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
     radius = float(np.max(np.linalg.norm(points - centre, axis=-1)))
-    shift = lambda h: h[..., :-1] - h[..., -1:] * centre  # noqa: E731 - homogeneous rows about the centre
-    d_points = np.linalg.norm(shift(approximation) - shift(original), axis=-1).max()
+    # Homogeneous rows about the centre: (w (P - c), w).
+    d_points = np.linalg.norm(
+        (approximation[..., :-1] - w_approx[..., None] * centre) - (original[..., :-1] - w_original[..., None] * centre),
+        axis=-1,
+    ).max()
     d_weights = np.abs(w_approx - w_original).max()
     return float((d_points + radius * d_weights) / w_approx.min())
 
@@ -92,8 +95,9 @@ def piece_deviation_bound(original: np.ndarray, approximation: np.ndarray, ratio
     (a few percent at 16 parts) while staying a proof.
     """
     matrices = _subinterval_matrices(original.shape[1] - 1, BOUND_PARTS)
-    cut = lambda pieces: np.einsum("kij,sjd->skid", matrices, pieces)  # noqa: E731 - (s, parts, n + 1, D)
-    return deviation_bound(cut(original), cut(approximation), rational)
+    cut_original = np.einsum("kij,sjd->skid", matrices, original)  # (s, parts, n + 1, D)
+    cut_approximation = np.einsum("kij,sjd->skid", matrices, approximation)
+    return deviation_bound(cut_original, cut_approximation, rational)
 
 
 # -- clamping and splitting -----------------------------------------------------------------
