@@ -468,3 +468,56 @@ def test_zero_weight_curves_split_elevate_and_keep_their_shape():
     left, right = curve.split(0.4)
     assert max_gap(curve, left, np.linspace(0, 0.4, 1001)) <= 1e-12
     assert max_gap(curve, right, np.linspace(0.4, 1.0, 1001)) <= 1e-12
+
+
+# -- properties over random knot vectors ------------------------------------------------------------------------
+@st.composite
+def knot_vectors(draw, max_degree: int = 5):
+    """A clamped knot vector with random interior knots and multiplicities, and its degree."""
+    degree = draw(st.integers(1, max_degree))
+    interior = draw(st.lists(st.sampled_from([0.1, 0.25, 0.4, 0.5, 0.75, 0.9]), max_size=6))
+    values, counts = np.unique(interior, return_counts=True)
+    counts = np.minimum(counts, degree)
+    inner = np.repeat(values, counts)
+    return degree, np.concatenate([np.zeros(degree + 1), inner, np.ones(degree + 1)])
+
+
+@settings(max_examples=50, deadline=None)
+@given(knots=knot_vectors(), times=st.integers(1, 3), rational=st.booleans(), seed=st.integers(0, 10_000))
+def test_elevation_is_exact_and_minimal_on_any_knot_vector(knots, times, rational, seed):
+    degree, vector = knots
+    curve = random_curve(seed, vector.size - degree - 1, degree, rational, knots=vector)
+    elevated = curve.elevate(times)
+    spans = curve.breakpoints().size - 1
+    assert elevated.control_points.shape[0] == curve.control_points.shape[0] + times * spans
+    assert max_gap(curve, elevated, DENSE) <= 1e-11
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), count=st.integers(3, 12), dimension=st.integers(1, 3))
+def test_periodic_interpolation_is_closed_c2_through_the_points(seed, count, dimension):
+    points = np.random.default_rng(seed).uniform(-1, 1, (count, dimension))
+    curve = interpolating_bspline(points, periodic=True, parameterization="centripetal")
+    params = data_parameters(np.concatenate([points, points[:1]]), "centripetal")
+    assert np.abs(curve.evaluate(params[:-1]) - points).max() <= 1e-10
+    lo, hi = curve.domain
+    assert hi == params[-1]
+    for order in range(3):
+        scale = max(1.0, float(np.abs(curve.derivative(lo, order)).max()))
+        np.testing.assert_allclose(curve.derivative(lo, order), curve.derivative(hi, order), atol=1e-9 * scale)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), value=st.floats(0.0, 1.0), along_u=st.booleans(), rational=st.booleans())
+def test_isocurves_match_the_surface(seed, value, along_u, rational):
+    rng = np.random.default_rng(seed)
+    net = rng.uniform(-1, 1, (5, 4, 3))
+    weights = rng.uniform(0.5, 2.0, (5, 4)) if rational else None
+    surface = BSplineSurface(net, [0, 0, 0, 0.3, 0.6, 1, 1, 1], [0, 0, 0, 0.5, 1, 1, 1], 2, 2, weights)
+    t = np.linspace(0.0, 1.0, 501)
+    if along_u:
+        curve, expected = surface.isocurve(v=value), surface.evaluate(t, value)
+    else:
+        curve, expected = surface.isocurve(u=value), surface.evaluate(value, t)
+    assert curve.is_rational == rational
+    assert np.abs(curve.evaluate(t) - expected).max() <= 1e-13
