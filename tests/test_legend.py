@@ -92,7 +92,7 @@ def test_phong_surfaces_and_curves_get_no_entry_and_entries_are_listed_once():
 
 
 def test_the_legend_is_drawn_where_it_is_laid_out():
-    scene = renderer.Scene([{**BUMP, "transform": {"translate": [0, 0, 0]}}], legend={"corner": "bottom-left"},
+    scene = renderer.Scene([{**BUMP, "transform": {"translate": [0, 0, 0]}}], legend={"position": "bottom-left"},
                            camera={"azimuth_deg": 20, "elevation_deg": 30}, background={"type": "solid", "color": "white"})
     with_legend = _render(scene, samples=4)
     pieces = _pieces(scene)
@@ -132,8 +132,8 @@ def test_the_scene_file_key():
     assert "legend" not in renderer.Scene.loads('{"objects": []}').to_json()
     scene = renderer.Scene.loads('{"objects": []}')
     scene.legend = legend.Legend("bottom-left")
-    assert scene.to_json()["legend"] == {"corner": "bottom-left"}
+    assert scene.to_json()["legend"] == {"position": "bottom-left"}
     with pytest.raises(SceneError, match=r"legend: expected true, false or"):
         renderer.Scene.loads(text % '"yes"')
-    with pytest.raises(SceneError, match=r"legend\.corner: .*top-right"):
-        renderer.Scene.loads(text % '{"corner": "middle"}')
+    with pytest.raises(SceneError, match=r"legend\.position: .*top-right"):
+        renderer.Scene.loads(text % '{"position": "middle"}')

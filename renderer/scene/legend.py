@@ -41,7 +41,8 @@ RAMP_WARM = (0.706, 0.016, 0.150)
 #: The zebra stripes' dark and light shades (linear light), as in ``shaders/render/surface.frag``.
 ZEBRA_DARK, ZEBRA_LIGHT = 0.02, 0.92
 
-CORNERS = ("top-right", "top-left", "bottom-right", "bottom-left")
+#: Where the legend goes: a corner (entries stacked) or the middle of the top or bottom edge (entries in a row).
+POSITIONS = ("top-right", "top-left", "bottom-right", "bottom-left", "top", "bottom")
 #: The shadings that get a legend entry.
 LEGEND_SHADINGS = ("curvature", "zebra")
 
@@ -71,34 +72,34 @@ def zebra_shade(elevation_deg, stripes: int) -> np.ndarray:
 class Legend:
     """Where and how large the scene's legend is drawn.
 
-    ``corner``: one of :data:`CORNERS`; ``text_size``: pixels (``None``:
-    2.2% of the image height, 11 to 28 px). In a scene file: ``"legend": true``
-    or ``{"corner": "top-left", "text_size": 14}``.
+    ``position``: one of :data:`POSITIONS`; ``text_size``: pixels (``None``:
+    2% of the image height, 11 to 26 px). In a scene file: ``"legend": true``
+    or ``{"position": "bottom", "text_size": 14}``.
     """
 
-    corner: str = "top-right"
+    position: str = "top-right"
     text_size: float | None = None
 
     @classmethod
     def from_json(cls, value: Any, path: str = "legend") -> "Legend | None":
-        """``true`` (the defaults), ``false`` (no legend: None) or ``{"corner", "text_size"}``."""
+        """``true`` (the defaults), ``false`` (no legend: None) or ``{"position", "text_size"}``."""
         if isinstance(value, bool):
             return cls() if value else None
         if not isinstance(value, Mapping):
-            raise fields.SceneError(f'{path}: expected true, false or {{"corner", "text_size"}}, '
+            raise fields.SceneError(f'{path}: expected true, false or {{"position", "text_size"}}, '
                                     f"got {fields._kind(value)}")
-        data = fields.mapping(value, path, ("corner", "text_size"))
-        corner = fields.string(data["corner"], fields.join(path, "corner"), CORNERS) if "corner" in data \
-            else cls.corner
+        data = fields.mapping(value, path, ("position", "text_size"))
+        position = fields.string(data["position"], fields.join(path, "position"), POSITIONS) \
+            if "position" in data else cls.position
         size = fields.number(data["text_size"], fields.join(path, "text_size"), minimum=6.0, maximum=96.0) \
             if "text_size" in data else None
-        return cls(corner, size)
+        return cls(position, size)
 
     def to_json(self) -> dict[str, Any]:
         """The keys that differ from the defaults."""
         out: dict[str, Any] = {}
-        if self.corner != Legend.corner:
-            out["corner"] = self.corner
+        if self.position != Legend.position:
+            out["position"] = self.position
         if self.text_size is not None:
             out["text_size"] = self.text_size
         return out
@@ -107,7 +108,7 @@ class Legend:
         """The text size in pixels for an image ``image_height`` pixels high."""
         if self.text_size is not None:
             return float(self.text_size)
-        return float(min(max(round(0.022 * image_height), 11), 28))
+        return float(min(max(round(0.02 * image_height), 11), 26))
 
 
 @dataclass(frozen=True)
@@ -148,7 +149,7 @@ def entry_for(obj, curvature_scale: float) -> LegendEntry | None:
     style, shading = obj.style, obj.style.shading
     name = obj.name if obj.name is not None else obj.kind
     if shading == "zebra":
-        return LegendEntry(f"{name}: zebra, {style.zebra_stripes} stripes over reflection elevation", -90.0, 90.0,
+        return LegendEntry(f"{name}: zebra, {style.zebra_stripes} stripes (reflection elevation)", -90.0, 90.0,
                            "°", "zebra", 90.0, style.zebra_stripes)
     gaussian = style.curvature_kind == "gaussian"
     unit = "1/length^2" if gaussian else "1/length"
@@ -171,9 +172,37 @@ def _solid(height: int, width: int) -> np.ndarray:
     return np.full((height, width), 255, dtype=np.uint8)
 
 
+def _entry_pieces(entry: LegendEntry, text: float, bar_width: int, ink) -> tuple[list, int, int]:
+    """One entry's pieces ``(mask, x, y, colour)`` relative to its top-left, and its width and height."""
+    pieces: list[tuple[np.ndarray, int, int, tuple]] = []
+    bar_height = int(round(0.9 * text))
+    tick = max(2, int(round(0.3 * text)))
+    title = rasterize(entry.title, text)
+    bar_width = max(bar_width, title.shape[1] - 4)  # a bar as wide as its title
+    pieces.append((title, 0, 0, ink))
+    y = title.shape[0] + int(round(0.15 * text))
+    colors = np.round(entry.colors(bar_width) * 255.0).astype(np.int64)
+    # One piece per run of columns of the same 8-bit colour.
+    starts = np.flatnonzero(np.r_[True, np.any(colors[1:] != colors[:-1], axis=1)])
+    for start, end in zip(starts, np.r_[starts[1:], bar_width]):
+        color = tuple(float(c) / 255.0 for c in colors[start]) + (1.0,)
+        pieces.append((_solid(bar_height, int(end - start)), int(start), y, color))
+    y += bar_height
+    labels_top = y + tick
+    for fraction, label in entry.ticks():
+        x = min(int(round(fraction * (bar_width - 1))), bar_width - 1)
+        pieces.append((_solid(tick, 1), x, y, ink))
+        mask = rasterize(label, 0.85 * text)
+        left = min(max(x - mask.shape[1] // 2, -2), bar_width - mask.shape[1] + 2)
+        pieces.append((mask, left, labels_top, ink))
+    height = labels_top + rasterize("0", 0.85 * text).shape[0]
+    return pieces, max(bar_width, title.shape[1]), height
+
+
 def layout(legend: Legend, items: list[LegendEntry], image_size: tuple[int, int], background) -> list[Caption]:
-    """The pieces that draw ``items`` in the corner of an image of ``image_size`` pixels, panel first
-    (:class:`Caption` masks in whole-image pixels, origin top-left)."""
+    """The pieces that draw ``items`` at the legend's position in an image of ``image_size`` pixels, panel
+    first (:class:`Caption` masks in whole-image pixels, origin top-left): stacked in a corner, side by
+    side at the top or bottom edge."""
     if not items:
         return []
     width, height = image_size
@@ -182,37 +211,25 @@ def layout(legend: Legend, items: list[LegendEntry], image_size: tuple[int, int]
     dark_text = sum(ink[:3]) < 1.5
     panel_color = (1.0, 1.0, 1.0, 0.8) if dark_text else (0.1, 0.12, 0.15, 0.72)
     pad = int(round(0.6 * text))
-    bar_width = int(min(max(round(0.2 * width), 120), 420, max(width - 4 * pad, 8)))
-    bar_height = int(round(0.9 * text))
-    tick = max(2, int(round(0.3 * text)))
+    row = legend.position in ("top", "bottom")
+    bar_width = int(min(max(round(0.18 * width / (len(items) if row else 1)), 100), 400, max(width - 4 * pad, 8)))
     pieces: list[tuple[np.ndarray, int, int, tuple]] = []  # relative to the panel's top-left
-    y = pad
-    content_width = bar_width
+    x = y = pad
+    panel_w = panel_h = 0
     for entry in items:
-        title = rasterize(entry.title, text)
-        pieces.append((title, pad, y, ink))
-        content_width = max(content_width, title.shape[1])
-        y += title.shape[0] + int(round(0.15 * text))
-        colors = np.round(entry.colors(bar_width) * 255.0).astype(np.int64)
-        # One piece per run of columns of the same 8-bit colour.
-        starts = np.flatnonzero(np.r_[True, np.any(colors[1:] != colors[:-1], axis=1)])
-        for start, end in zip(starts, np.r_[starts[1:], bar_width]):
-            color = tuple(float(c) / 255.0 for c in colors[start]) + (1.0,)
-            pieces.append((_solid(bar_height, int(end - start)), pad + int(start), y, color))
-        y += bar_height
-        labels_top = y + tick
-        for fraction, label in entry.ticks():
-            x = pad + min(int(round(fraction * (bar_width - 1))), bar_width - 1)
-            pieces.append((_solid(tick, 1), x, y, ink))
-            mask = rasterize(label, 0.85 * text)
-            left = x - mask.shape[1] // 2
-            left = min(max(left, pad - 2), pad + bar_width - mask.shape[1] + 2)
-            pieces.append((mask, left, labels_top, ink))
-        y = labels_top + rasterize("0", 0.85 * text).shape[0] + pad
-    panel_w, panel_h = content_width + 2 * pad, y
+        entry_pieces, entry_w, entry_h = _entry_pieces(entry, text, bar_width, ink)
+        pieces.extend((mask, x + dx, y + dy, color) for mask, dx, dy, color in entry_pieces)
+        panel_w, panel_h = max(panel_w, x + entry_w + pad), max(panel_h, y + entry_h + pad)
+        if row:
+            x += entry_w + 2 * pad
+        else:
+            y += entry_h + pad
     margin = pad
-    x0 = width - panel_w - margin if legend.corner.endswith("right") else margin
-    y0 = margin if legend.corner.startswith("top") else height - panel_h - margin
+    if row:
+        x0 = (width - panel_w) // 2
+    else:
+        x0 = width - panel_w - margin if legend.position.endswith("right") else margin
+    y0 = margin if legend.position.startswith("top") else height - panel_h - margin
     placed = [Caption(_solid(panel_h, panel_w), x0, y0, panel_color)]
     placed.extend(Caption(mask, x0 + dx, y0 + dy, tuple(color)) for mask, dx, dy, color in pieces)
     return placed
@@ -226,5 +243,5 @@ def panel_box(pieces: list[Caption]) -> tuple[int, int, int, int] | None:
     return panel.x, panel.y, panel.mask.shape[1], panel.mask.shape[0]
 
 
-__all__ = ["Legend", "LegendEntry", "CORNERS", "LEGEND_SHADINGS", "diverging_ramp", "zebra_shade", "linear_to_srgb",
+__all__ = ["Legend", "LegendEntry", "POSITIONS", "LEGEND_SHADINGS", "diverging_ramp", "zebra_shade", "linear_to_srgb",
            "entry_for", "entries", "layout", "panel_box"]
