@@ -5,6 +5,8 @@ objects taken from the shipped examples and the scene-format document, then
 mutated at a JSON path: an extreme number, a wrong type, a deleted key, a
 repeated element, another object kind) and byte-level (bytes flipped,
 inserted, deleted, duplicated or cut off the serialized text).
+A "scale" mutation multiplies every number of a subtree, keeping it well-typed
+but extreme (1e150, 1e-150, 0, -1).
 
 Every case goes through :func:`run_case`, which loads it (``Scene.loads`` /
 ``PatchSet.loads``), renders a tiny image into a temporary directory and
@@ -156,6 +158,23 @@ BACKGROUNDS = ({"type": "transparent"}, {"type": "gradient", "top": "#000", "bot
 # -- strategies ----------------------------------------------------------------------------------
 
 
+#: Factors a "scale" mutation multiplies every number of a subtree by (keeps it well-typed, makes it extreme).
+SCALES = (0.0, -1.0, 1e-8, 1e8, 1e150, 1e-150, 3.0)
+
+
+def _scaled(value, factor: float):
+    """``value`` (a JSON tree) with every number (not bool) multiplied by ``factor``."""
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, (int, float)):
+        return value * factor
+    if isinstance(value, list):
+        return [_scaled(v, factor) for v in value]
+    if isinstance(value, dict):
+        return {k: _scaled(v, factor) for k, v in value.items()}
+    return value
+
+
 @st.composite
 def json_paths_mutated(draw, value, depth: int = 0):
     """``value`` (a JSON tree) with one structural mutation at a path drawn into it (never the whole tree:
@@ -163,9 +182,11 @@ def json_paths_mutated(draw, value, depth: int = 0):
     descend = depth == 0 or draw(st.integers(0, 2)) > 0
     if isinstance(value, dict) and value and depth < 6 and descend:
         key = draw(st.sampled_from(sorted(value)))
-        action = draw(st.sampled_from(("descend", "descend", "delete", "replace", "rename")))
+        action = draw(st.sampled_from(("descend", "descend", "delete", "replace", "rename", "scale")))
         out = dict(value)
-        if action == "descend":
+        if action == "scale":
+            out[key] = _scaled(value[key], draw(st.sampled_from(SCALES)))
+        elif action == "descend":
             out[key] = draw(json_paths_mutated(value[key], depth + 1))
         elif action == "delete":
             del out[key]
@@ -176,9 +197,11 @@ def json_paths_mutated(draw, value, depth: int = 0):
         return out
     if isinstance(value, list) and value and depth < 6 and descend:
         index = draw(st.integers(0, len(value) - 1))
-        action = draw(st.sampled_from(("descend", "descend", "delete", "replace", "repeat", "append")))
+        action = draw(st.sampled_from(("descend", "descend", "delete", "replace", "repeat", "append", "scale")))
         out = list(value)
-        if action == "descend":
+        if action == "scale":
+            out[index] = _scaled(value[index], draw(st.sampled_from(SCALES)))
+        elif action == "descend":
             out[index] = draw(json_paths_mutated(value[index], depth + 1))
         elif action == "delete":
             del out[index]
@@ -230,7 +253,8 @@ def scenes(draw):
     """Scene JSON text: 1 to 3 seed objects (or generated parametric curves), mutated 0 to 3 times at a
     JSON path, sometimes with a camera, settings or background; some texts also mutated at the byte level."""
     count = draw(st.integers(1, 3))
-    objects = [draw(st.sampled_from(SEED_OBJECTS) | parametric_objects()) for _ in range(count)]
+    seed = st.sampled_from(SEED_OBJECTS)
+    objects = [draw(st.one_of(seed, seed, seed, parametric_objects())) for _ in range(count)]
     data: dict = {"version": 1, "objects": objects}
     if draw(st.integers(0, 3)) == 0:
         data["camera"] = draw(st.sampled_from(CAMERAS))
@@ -245,7 +269,7 @@ def scenes(draw):
             index = draw(st.integers(0, len(data["objects"]) - 1))
             data["objects"][index] = draw(json_paths_mutated(data["objects"][index]))
     text = json.dumps(data)
-    if draw(st.integers(0, 4)) == 0:
+    if draw(st.integers(0, 5)) == 0:
         text = draw(byte_mutated(text.encode())).decode("utf-8", errors="replace")
     return text
 
