@@ -118,11 +118,17 @@ class Curve(abc.ABC):
         """Arc length ``int_{t0}^{t1} |C'(t)| dt`` (defaults: the whole domain).
 
         Adaptive Gauss-Legendre: each piece between :meth:`breakpoints` is
-        bisected until a 16-point rule and its two halves agree to
-        ``tolerance`` relative (``>= 1e-15``, float64 round-off). Capped at
-        40 halvings and 2^15 intervals in refinement (or 4 per input
-        interval, if more), so it always
-        terminates. ``t1 < t0`` gives a negative length.
+        bisected until a 16-point rule and its two halves agree to within
+        the interval's share (by parameter width) of ``tolerance`` times the
+        total; the sum of the halves is returned. Contract: the result is
+        within ``tolerance`` relative (``>= 1e-15``, float64 round-off) of
+        the true length, the summed disagreements being an estimate of the
+        coarse rule's error that the refined sum improves on (tested against
+        closed forms for circles, parabolas and lines, and at cusps, where
+        ``|C'|`` has a kink). Capped at 40 halvings and 2^15 intervals in
+        refinement (or 4 per input interval, if more), so it always
+        terminates; past the caps the tolerance is no longer promised.
+        ``t1 < t0`` gives a negative length.
         """
         tolerance = positive_scalar(tolerance, "tolerance")
         if tolerance < MIN_LENGTH_TOLERANCE:
@@ -336,7 +342,7 @@ class NativeCurve(Curve):
         uniform segments bracket the nearest point, and Newton from every
         chord within ``2 tolerance`` of the nearest one refines it to
         round-off at an interior minimum (:func:`geometry.closest.project_to_native_curve`).
-        ``tolerance`` (object units) defaults to ``1e-9`` times the diagonal
+        ``tolerance`` (object units) defaults to ``1e-6`` times the diagonal
         of the box of 512 samples.
         """
         from .closest import project_to_native_curve
@@ -344,7 +350,7 @@ class NativeCurve(Curve):
         if tolerance is None:
             samples = self.sample(_BOUND_SAMPLES)
             diagonal = float(np.linalg.norm(samples.max(axis=0) - samples.min(axis=0)))
-            tolerance = 1e-9 * diagonal if diagonal > 0 else 1e-9
+            tolerance = 1e-6 * diagonal if diagonal > 0 else 1e-6
         tolerance = positive_scalar(tolerance, "tolerance")
         return project_to_native_curve(self, points, tolerance)
 
