@@ -98,6 +98,7 @@ def test_the_demo_turntable_leaves_out_its_planar_curves_and_labels():
     assert left_out.labels and all(o.label is not None and o not in planar for o in left_out.labels)
     assert "planar curve object" in left_out.describe() and "label" in left_out.describe()
     labels = [o.label for o in scene.objects]
+    scene.legend = None  # the colour bars face the camera and stay; this test looks at the model alone
     images = render_turntable(scene, 8, 240, 160, samples=1, backend="egl")
     assert [o.label for o in scene.objects] == labels and all(o.visible for o in scene.objects)  # restored
     for i, frame in enumerate(images):
@@ -340,3 +341,11 @@ def test_view_frames_progress_on_a_terminal(xvfb_display, tmp_path):
                                                  "--height", "60"], env={"DISPLAY": xvfb_display})
     assert status == 0, terminal
     assert "4/4 frames" in terminal and "4 frames at 80x60" in stdout
+
+
+def test_the_readme_turntable_is_a_small_animated_webp():
+    path = REPO / "docs" / "img" / "teapot-turntable.webp"
+    assert "](docs/img/teapot-turntable.webp)" in (REPO / "README.md").read_text(encoding="utf-8")
+    assert path.stat().st_size < 1 << 20
+    with Image.open(path) as image:
+        assert image.format == "WEBP" and image.n_frames > 12 and image.size == (400, 260)
