@@ -1,3 +1,3 @@
 """Imports every workload module so that each registers itself in :data:`benchmarks.harness.WORKLOADS`."""
 
-from . import curves, gpu, process, surfaces  # noqa: F401
+from . import curves, gpu, process, queries, surfaces  # noqa: F401
