@@ -231,3 +231,29 @@ def test_render_png_streams_tile_bands_and_matches_the_in_memory_render(gl_conte
     render_png(scene, tmp_path / "out.png", 70, 50, 1, "cpu", tile_size=16, ctx=gl_context)
     with Image.open(io.BytesIO((tmp_path / "out.png").read_bytes())) as image:
         assert (np.asarray(image) == expected).all()
+
+
+def test_the_viewer_reload_reports_a_fifo_put_at_the_watched_path(tmp_path):
+    from curvepatch.renderer.viewer.watcher import FileWatcher
+
+    path = tmp_path / "scene.json"
+    path.write_text('{"objects": []}')
+    errors = []
+    watcher = FileWatcher(path, Scene.load, errors.append, errors=(SceneError,), interval=0.0)
+    path.unlink()
+    os.mkfifo(path)
+    with time_limit(10):
+        assert watcher.check() is None
+    assert len(errors) == 1 and "FIFO" in str(errors[0])
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["check", "--teapot", "/dev/zero"], "--teapot /dev/zero: it is a character device, not a regular file"),
+    (["view", "--patches", "/dev/zero"], "--patches: '/dev/zero' is a character device, not a regular file"),
+    (["view", "/dev/zero"], "/dev/zero: cannot read: it is a character device, not a regular scene file"),
+])
+def test_other_commands_say_what_a_non_file_input_is(argv, words):
+    result = _cli(*argv, timeout=60)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.strip().splitlines() == [f"curvepatch {argv[0]}: " + (words if argv[0] == "check"
+                                                                                 else f"error: {words}")]

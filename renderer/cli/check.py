@@ -30,6 +30,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from curvepatch.geometry import GeometryError, tea_set_path
+    from curvepatch.geometry.files import file_kind
 
     from curvepatch.renderer.gpu.consistency import EPS32, NORMAL_ANGLE, bound_factor, format_table, run_checks
     from curvepatch.renderer.gpu.context import ContextError, create_context, gl_info
@@ -39,8 +40,10 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.teapot is BUILT_IN_TEAPOT:
         args.teapot = tea_set_path("teapot")
-    if args.teapot is not None and not args.teapot.is_file():
-        print(f"curvepatch check: --teapot {args.teapot}: no such file", file=sys.stderr)
+    kind = file_kind(args.teapot) if args.teapot is not None else None
+    if kind is not None:
+        what = "no such file" if kind == "missing" else f"it is {kind}, not a regular file"
+        print(f"curvepatch check: --teapot {args.teapot}: {what}", file=sys.stderr)
         return 2
     try:
         ctx = create_context(args.backend)

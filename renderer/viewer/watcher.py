@@ -8,6 +8,11 @@ is loaded exactly once. A load that fails (a half-written file, a validation
 error, the file gone) is handed to ``on_error`` instead of raised, so the
 caller keeps what it last loaded; that state is not retried until the file
 changes again.
+
+The viewer's ``load`` is ``Scene.load``, which reads through
+:func:`geometry.files.read_text` (regular files only, size-capped): a FIFO,
+device or huge file put at the watched path is reported to ``on_error``
+without being read, so the frame loop never blocks on it.
 """
 
 from __future__ import annotations
