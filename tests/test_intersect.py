@@ -86,7 +86,8 @@ def test_bezier_package_fixture(case):
 
 
 def _bezier_package_parameters(first: G.BezierCurve, second: G.BezierCurve) -> np.ndarray:
-    bezier = pytest.importorskip("bezier")
+    import bezier  # a test dependency (the "test" extra)
+
     a = bezier.Curve(np.asfortranarray(first.control_points.T), degree=first.degree)
     b = bezier.Curve(np.asfortranarray(second.control_points.T), degree=second.degree)
     return a.intersect(b).T
