@@ -72,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
 
     # On a terminal one progress line counts the workloads; the tables (stdout) and log lines step past it.
     progress = ProgressBar(len(selected), "workloads")
+    if args.quiet:
+        progress.tty = False
 
     def log(message: str) -> None:
         if not args.quiet:

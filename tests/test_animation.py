@@ -334,6 +334,27 @@ def test_render_turntable_progress_on_a_terminal_and_not_on_a_pipe(tmp_path):
     assert "frames" not in piped.stderr and "[#" not in piped.stderr
 
 
+def test_tiled_render_progress_on_a_terminal(tmp_path):
+    status, _, terminal = _run_on_terminal(["render", "--backend", "egl", "--example", "teapot", "--width", "2100",
+                                            "--height", "8", "--samples", "1", "-o", str(tmp_path / "wide.png")])
+    assert status == 0, terminal
+    assert "2/2 tiles" in terminal  # 2100 px wide: two 2048 px tiles
+
+
+def test_bench_progress_counts_workloads_on_a_terminal_only():
+    argv = ["bench", "--quick", "--only", "bezier,flatten"]
+    smoke = {"CURVEPATCH_DOCS_SMOKE": "1"}
+    status, stdout, terminal = _run_on_terminal(argv, env=smoke)
+    assert status == 0, terminal
+    assert "2/2 workloads" in terminal and "workload 5: flatten" in terminal and "| " in stdout
+    status, _, quiet = _run_on_terminal([*argv, "--quiet"], env=smoke)
+    assert status == 0 and "workloads" not in quiet
+    piped = subprocess.run([sys.executable, "-m", "curvepatch.renderer.cli", *argv], capture_output=True, text=True,
+                           cwd=REPO, timeout=120, env={**os.environ, **smoke})
+    assert piped.returncode == 0, piped.stderr
+    assert "workload 5: flatten" in piped.stderr and "2/2 workloads" not in piped.stderr
+
+
 def test_view_frames_progress_on_a_terminal(xvfb_display, tmp_path):
     scene = tmp_path / "arc.json"
     scene.write_text(json.dumps({"objects": [{"type": "circle", "center": [0, 0], "radius": 1}]}))

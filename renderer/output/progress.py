@@ -21,6 +21,7 @@ class ProgressBar:
 
     ``total``: the number of steps (may be given later, to :meth:`update`); ``label``: what a step is.
     Redraws at most every ``interval`` seconds, always for the last step, which ends the line.
+    :attr:`tty` says whether it draws (set it to False to silence a bar, e.g. for ``--quiet``).
     """
 
     def __init__(self, total: int | None = None, label: str = "frames", stream=None, width: int = 30,
