@@ -21,6 +21,7 @@ EXAMPLES = {
     "demo": lambda: load_example("demo"),
     "lecture-figures": lambda: renderer.Scene.load(ROOT / "examples" / "lecture-figures.json"),
     "gallery-3d": lambda: renderer.Scene.load(ROOT / "examples" / "gallery-3d.json"),
+    "curvature": lambda: renderer.Scene.load(ROOT / "examples" / "curvature.json"),
 }
 #: Curves drawn together in one cell, told apart by a key: object name pattern -> its key's name.
 SHARED_CELLS = {r"rational (w1 = .*)": r"key: \1", r"Catmull-Rom, (.*)": r"key: Catmull-Rom \1",
@@ -64,7 +65,7 @@ def example(request):
 
 def test_every_caption_renders_inside_the_image(example):
     name, (width, height), boxes, _, labelled, bare, _, _ = example
-    assert len(boxes) >= 8, f"{name}: expected a caption per figure"
+    assert len(boxes) >= (2 if name == "curvature" else 8), f"{name}: expected a caption per figure"
     for obj, (x, y, w, h) in boxes:
         assert 0 <= x and 0 <= y and x + w <= width and y + h <= height, f"{name}: {obj.name}'s caption leaves the image"
         drawn = np.abs(labelled[y:y + h, x:x + w, :3] - bare[y:y + h, x:x + w, :3]).max(axis=-1)
