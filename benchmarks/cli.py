@@ -45,10 +45,9 @@ def _gl_renderer() -> str | None:
 
 
 def _write_atomically(path: str, text: str) -> None:
-    temporary = f"{path}.tmp{os.getpid()}"
-    with open(temporary, "w", encoding="utf-8") as handle:
-        handle.write(text)
-    os.replace(temporary, path)
+    from curvepatch.geometry.files import write_atomic
+
+    write_atomic(path, text.encode("utf-8"))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -65,6 +64,17 @@ def run(args: argparse.Namespace) -> int:
             print(f"--only: unknown workload {', '.join(unknown) or '(empty)'}; choose from: {valid}", file=sys.stderr)
             return 2
         selected = [w for w in selected if w.name in wanted]
+
+    from curvepatch.renderer.output.images import check_output_path
+    from curvepatch.renderer.scene.scene import SceneError
+
+    try:  # before the first workload: a run is long, and its report must have somewhere to go
+        for path in (args.json, args.markdown):
+            if path:
+                check_output_path(path)
+    except SceneError as exc:
+        print(f"curvepatch bench: error: {exc}", file=sys.stderr)
+        return 2
 
     if smoke_run():
         args.quick = True

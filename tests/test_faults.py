@@ -257,3 +257,12 @@ def test_other_commands_say_what_a_non_file_input_is(argv, words):
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert result.stderr.strip().splitlines() == [f"curvepatch {argv[0]}: " + (words if argv[0] == "check"
                                                                                  else f"error: {words}")]
+
+
+@pytest.mark.parametrize("option", ["--json", "--markdown"])
+def test_bench_refuses_an_unwritable_report_before_running(tmp_path, option):
+    result = _cli("bench", "--quick", option, str(tmp_path / "missing" / "run.out"), timeout=60)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.strip().splitlines() == [
+        f"curvepatch bench: error: {tmp_path / 'missing' / 'run.out'}: directory "
+        f"'{tmp_path / 'missing'}' does not exist; create it first"]
