@@ -28,7 +28,7 @@ from .validation import (
     positive_scalar,
     require_finite,
 )
-from ._rational import Rational, control_from, curve_derivatives, project
+from ._rational import Rational, curve_derivatives
 from .bezier import BezierCurve
 from .conics import circular_arc
 from .curve import Curve
@@ -367,7 +367,9 @@ class BSplineCurve(Rational, Curve):
         full knot insertion (:func:`geometry.knots.decompose_to_bezier`).
         """
         _, pieces = _bezier_pieces(self._knots, self._degree, self._coefficients)
-        return [BezierCurve(*control_from(piece, self.is_rational)) for piece in pieces]
+        if not self.is_rational:
+            return [BezierCurve(piece) for piece in pieces]
+        return [BezierCurve.from_homogeneous(piece) for piece in pieces]
 
     @classmethod
     def from_bezier(cls, pieces, breaks=None) -> "BSplineCurve":
@@ -425,7 +427,9 @@ class BSplineCurve(Rational, Curve):
         knots = np.concatenate([np.full(degree + 1, break_values[0]), inner, np.full(degree + 1, break_values[-1])])
         if not rational:
             return cls(homogeneous[:, :-1], knots, degree)
-        return cls(project(homogeneous), knots, degree, homogeneous[:, -1])
+        # The pieces' own points (rescaling H changes no point), so weight-0 points keep theirs.
+        points = np.concatenate([pieces[0].control_points] + [piece.control_points[1:] for piece in pieces[1:]])
+        return cls(points, knots, degree, homogeneous[:, -1])
 
 
 def periodic_bspline(points, degree: int = 3, weights=None, domain=(0.0, 1.0)) -> BSplineCurve:

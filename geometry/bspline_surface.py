@@ -431,15 +431,15 @@ def _snap_collapsed_edges(points: np.ndarray, p: int, q: int) -> None:
 
 # -- constructors -------------------------------------------------------------------------------
 def _as_bspline_curve(curve, name: str) -> BSplineCurve:
-    """A BezierCurve or BSplineCurve as a BSplineCurve (positive weights, degree >= 1)."""
+    """A BezierCurve or BSplineCurve as a BSplineCurve (weights >= 0, degree >= 1)."""
     if isinstance(curve, BSplineCurve):
         return curve
     if isinstance(curve, BezierCurve):
         if curve.degree < 1:
             raise GeometryError(f"{name}: a degree-0 Bezier curve is a single point; give a curve of degree >= 1")
-        if curve.is_rational and np.any(curve.weights <= 0):
+        if curve.is_rational and np.any(curve.weights < 0):
             raise GeometryError(
-                f"{name}: NURBS surfaces need weights > 0; this rational curve has weights {curve.weights.tolist()}"
+                f"{name}: NURBS surfaces need weights >= 0; this rational curve has weights {curve.weights.tolist()}"
             )
         return BSplineCurve.from_bezier([curve])
     raise GeometryError(f"{name}: expected a BezierCurve or BSplineCurve, got {type(curve).__name__}")

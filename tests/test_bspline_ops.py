@@ -470,6 +470,20 @@ def test_zero_weight_curves_split_elevate_and_keep_their_shape():
     assert max_gap(curve, right, np.linspace(0.4, 1.0, 1001)) <= 1e-12
 
 
+def test_zero_weight_points_survive_bezier_conversion_and_revolution():
+    curve = BSplineCurve(
+        [[0.0, 0.0], [1.0, 2.0], [2.0, -1.0], [3.0, 1.0], [4.0, 0.0]], degree=3, weights=[1.0, 0.0, 1.0, 1.0, 1.0]
+    )
+    pieces = curve.to_bezier()
+    joined = BSplineCurve.from_bezier(pieces, curve.breakpoints())
+    assert max_gap(curve, joined, DENSE) <= 1e-12
+    profile = BezierCurve([[1.0, 0.0, 0.0], [2.0, 0.0, 1.0], [1.0, 0.0, 2.0]], [1.0, 0.0, 1.0])  # a segment
+    surface = surface_of_revolution(profile, angle=1.0)
+    grid = surface.grid(np.linspace(0, 1, 11), np.linspace(0, 1, 11))
+    np.testing.assert_allclose(np.hypot(grid[..., 0], grid[..., 1]), 1.0, atol=1e-14)
+    np.testing.assert_allclose(grid[:, :, 2], np.broadcast_to(profile.evaluate(np.linspace(0, 1, 11))[:, 2], (11, 11)), atol=1e-14)
+
+
 # -- properties over random knot vectors ------------------------------------------------------------------------
 @st.composite
 def knot_vectors(draw, max_degree: int = 5):

@@ -328,7 +328,7 @@ def test_bad_constructor_arguments():
         surface_of_revolution(BezierCurve([[1, 0], [1, 1]]))
     with pytest.raises(GeometryError, match="profile: expected a BezierCurve or BSplineCurve"):
         surface_of_revolution([[1, 0, 0], [1, 0, 1]])
-    with pytest.raises(GeometryError, match="weights > 0"):
+    with pytest.raises(GeometryError, match="weights >= 0"):
         surface_of_revolution(BezierCurve([[1, 0, 0], [2, 0, 1], [1, 0, 2]], [1.0, -0.5, 1.0]))
     with pytest.raises(GeometryError, match="curve_b"):
         ruled(BezierCurve([[0, 0, 0], [1, 0, 0]]), "line")
