@@ -12,7 +12,8 @@ tangential one, where the Jacobian is singular. Candidates are accepted
 within the tolerance and merged when they meet the same point.
 
 Overlaps (the two curves coincide on a stretch) would keep every pair
-alive; they are found first from the piece ends that lie on the other piece
+alive; once a pair of pieces has more than a few live sub-pairs, it is
+checked for one: from the piece ends that lie on the other piece
 and confirmed by ``m n + 1`` interior samples (two distinct curves of
 degrees ``m`` and ``n`` meet at most ``m n`` times, Bezout), then reported
 as parameter ranges, and pairs inside them are not subdivided.
@@ -36,6 +37,8 @@ if TYPE_CHECKING:  # pragma: no cover
 _MAX_DEPTH = 60
 #: Default tolerance relative to the size of the curves' control-point box.
 _RELATIVE_TOLERANCE = 1e-10
+#: Live sub-pairs of one pair of pieces past which it is checked for an overlap.
+_CROWDED = 16
 #: Subdivision depth of a piece when cutting it into pieces whose tangent turns less than 180 degrees.
 _MONOTONE_DEPTH = 12
 
@@ -252,7 +255,8 @@ def _split_halves(coefficients: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _intersect(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float, self_pairs: bool):
     """Points and overlaps of the piece pairs ``pairs (P, 2)``; see the module docstring."""
-    overlap_list = _overlaps(pa, pb, pairs, tolerance) if pairs.size else []
+    overlap_list: list = []
+    checked: set[tuple[int, int]] = set()
     ia, ib = pairs[:, 0].copy(), pairs[:, 1].copy()
     s0, s1 = np.zeros(ia.size), np.ones(ia.size)
     t0, t1 = np.zeros(ia.size), np.ones(ia.size)
@@ -262,6 +266,13 @@ def _intersect(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float, se
         lo_a, hi_a = _boxes(ca)
         lo_b, hi_b = _boxes(cb)
         keep = np.all((lo_a <= hi_b + tolerance) & (lo_b <= hi_a + tolerance), axis=1)
+        # A pair of pieces whose sub-pairs multiply is checked for an overlap (transversal pairs keep a few).
+        keys, counts = np.unique(np.stack([ia[keep], ib[keep]], axis=-1), axis=0, return_counts=True)
+        crowded = [(int(i), int(j)) for (i, j), n in zip(keys.reshape(-1, 2), counts) if n > _CROWDED]
+        crowded = [key for key in crowded if key not in checked]
+        if crowded:
+            checked.update(crowded)
+            overlap_list += _overlaps(pa, pb, np.array(crowded), tolerance)
         for i, j, os0, os1, ot0, ot1 in overlap_list:
             tlo, thi = min(ot0, ot1), max(ot0, ot1)
             inside = (ia == i) & (ib == j) & (s0 >= os0 - 1e-12) & (s1 <= os1 + 1e-12) & (t0 >= tlo - 1e-12) & (t1 <= thi + 1e-12)
