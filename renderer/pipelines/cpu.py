@@ -18,6 +18,7 @@ import numpy as np
 from curvepatch import geometry
 from curvepatch.geometry.tessellate import net_segment_counts
 
+from curvepatch.renderer.gpu.packing import MAX_CURVE_DEGREE, GpuLimitError
 from curvepatch.renderer.pipelines.batches import (LineBatch, MeshBatch, line_records, mesh_records, polyline_vertices,
                                                    strip_line_indices)
 from curvepatch.renderer.pipelines.drawables import CurveDrawable, Pipeline, SurfaceDrawable
@@ -28,6 +29,15 @@ from curvepatch.renderer.pipelines.control_buffers import GpuPrimitives
 #: The cpu pipeline's cap on segments per hair span; a span with no screen-space bound (a control point at or
 #: behind the eye) gets it.
 HAIR_MAX_SEGMENTS = 64
+
+
+def require_drawable_degree(degree: int, index: int) -> None:
+    """Raise GpuLimitError when Bezier piece ``index`` has a degree above the GPU pipelines' limit
+    (:data:`renderer.gpu.packing.MAX_CURVE_DEGREE`): every pipeline draws the same scenes, and flattening
+    such a piece on the CPU costs time that grows with the square of its degree per sample."""
+    if degree > MAX_CURVE_DEGREE:
+        raise GpuLimitError(f"pieces[{index}]: degree {degree} exceeds the limit of {MAX_CURVE_DEGREE} of every "
+                            "pipeline; split the curve into pieces of lower degree")
 
 
 def hair_screen_counts(nets: np.ndarray, frame: FrameState, model: np.ndarray, tolerance_px: float) -> np.ndarray:
@@ -111,9 +121,13 @@ class CpuCurves(PlannedDrawable, CurveDrawable):
     def update(self, obj) -> None:
         self.obj = obj
         if obj.family is not None:
+            require_drawable_degree(obj.family.to_bezier().degree, 0)
             self.piece_count = obj.family.piece_count
         else:
-            self.piece_count = sum(len(c.to_bezier()) if c.has_bezier_form else 1 for c in obj.curves())
+            pieces = [piece for c in obj.curves() if c.has_bezier_form for piece in c.to_bezier()]
+            for k, piece in enumerate(pieces):
+                require_drawable_degree(piece.degree, k)
+            self.piece_count = len(pieces) + sum(1 for c in obj.curves() if not c.has_bezier_form)
         self.invalidate()
 
     def build(self, density: Density, frame: FrameState) -> None:

@@ -3,6 +3,8 @@ frame wants, and the :class:`PlannedDrawable` that rebuilds only when its last b
 
 from __future__ import annotations
 
+import math
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -18,6 +20,99 @@ REUSE_TOLERANCE_RATIO = 0.5
 #: depth, does not rebuild every frame: it may come 1 / APPROACH_MARGIN closer first. Counts grow by
 #: ``1 / sqrt(APPROACH_MARGIN)`` (12%) in such a rebuild only.
 APPROACH_MARGIN = 0.8
+
+
+@contextmanager
+def blame(obj, source=None):
+    """Re-raise a ValueError (GeometryError, SceneError, numpy's) from planning or drawing ``obj`` as the
+    same type with the scene file ``source`` (when known) and the object's path (``objects[3]``) in front,
+    unless the message already starts with them."""
+    try:
+        yield
+    except ValueError as exc:
+        text = str(exc)
+        prefix = f"{source}: " if source is not None else ""
+        if text.startswith(prefix + obj.path) or text.startswith(obj.path):
+            raise
+        try:
+            blamed = type(exc)(f"{prefix}{obj.path}: {text}")
+        except TypeError:  # an exception type whose constructor takes other arguments
+            raise exc from None
+        raise blamed from None
+
+
+#: Most mesh vertices one object's planned tessellation has (compute and cpu pipelines): a close-up that
+#: wants more is drawn with proportionally fewer segments per edge (coarser than the tolerance, but
+#: within memory; 4 million vertices are about 200 MB of mesh records).
+MAX_PLANNED_VERTICES = 4_000_000
+
+
+def capped_counts(counts: np.ndarray, limit: int = MAX_PLANNED_VERTICES) -> np.ndarray:
+    """Segment counts ``(P, 2)`` scaled down by one common factor until their mesh has at most ``limit``
+    vertices (at least 1 segment each). The scaled count is a function of the count alone, so counts
+    that agree across a shared edge still agree: the mesh stays crack-free."""
+    counts = np.asarray(counts, dtype=np.int64)
+    scale = 1.0
+    while True:
+        scaled = np.maximum(1, np.floor(counts * scale)).astype(np.int64) if scale < 1.0 else counts
+        vertices = float(np.sum((scaled[:, 0] + 1.0) * (scaled[:, 1] + 1.0)))
+        if vertices <= limit or np.all(scaled == 1):
+            return scaled
+        scale *= min(0.95, math.sqrt(limit / vertices))
+
+
+#: Pixels beyond the viewport's edges within which an object's box still counts as in view: strokes,
+#: dots and their anti-aliasing reach past the geometry by their width.
+CULL_MARGIN_PX = 64.0
+
+
+def _hull_points(obj) -> list[np.ndarray] | None:
+    """Object-space points whose convex hull holds everything ``obj`` draws: the control points of its
+    exact Bezier pieces, family nets or patches (the convex-hull property), or None where no hull is
+    known (an expression curve, a rational piece with a weight <= 0)."""
+    if obj.family is not None:
+        return [obj.family.to_bezier().control_points.reshape(-1, obj.family.dimension)]
+    primitives = obj.patches() if not obj.is_curve else []
+    for curve in obj.curves() if obj.is_curve else ():
+        if not curve.has_bezier_form:
+            return None
+        primitives.extend(curve.to_bezier())
+    points = []
+    for primitive in primitives:
+        if primitive.is_rational and np.any(primitive.weights <= 0):
+            return None
+        net = primitive.control_points if obj.is_curve else primitive.control_net
+        points.append(np.asarray(net, dtype=np.float64).reshape(-1, net.shape[-1]))
+    return points
+
+
+def object_box(obj, extra_points=()) -> np.ndarray | None:
+    """Corners ``(8, 3)`` of an object-space box holding everything ``obj`` draws: its geometry's hull
+    points (:func:`_hull_points`) and ``extra_points`` (object-space arrays ``(N, 3)``: overlays); None
+    when no hull is known. Its transform maps the corners onto a parallelepiped holding the drawing."""
+    points = _hull_points(obj)
+    if points is None:
+        return None
+    points = [np.pad(p[:, :3], ((0, 0), (0, 3 - min(p.shape[1], 3)))) for p in points]
+    points += [np.asarray(p, dtype=np.float64).reshape(-1, 3) for p in extra_points]
+    stacked = np.concatenate(points)
+    lo, hi = stacked.min(axis=0), stacked.max(axis=0)
+    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+
+
+def outside_view(frame: FrameState, corners: np.ndarray | None, margin_px: float = CULL_MARGIN_PX) -> bool:
+    """Whether the world points ``corners`` ``(8, 3)`` (a box's, or its transformed parallelepiped's)
+    lie wholly outside the frame's view volume widened by ``margin_px`` pixels at the sides: every
+    corner beyond one clip plane. Each plane is a half-space in homogeneous clip coordinates, so for
+    either projection a box that reaches into view is never culled; None (no box known) never is."""
+    if corners is None:
+        return False
+    clip = np.concatenate([corners, np.ones((8, 1))], axis=1) @ (frame.projection @ frame.view).T
+    x, y, z, w = clip.T
+    sx = 1.0 + 2.0 * margin_px / frame.viewport[0]
+    sy = 1.0 + 2.0 * margin_px / frame.viewport[1]
+    return bool(np.all(x > sx * w) or np.all(x < -sx * w) or np.all(y > sy * w) or np.all(y < -sy * w)
+                or np.all(z > w) or np.all(z < -w))
 
 
 @dataclass(frozen=True)
@@ -59,10 +154,11 @@ class Density:
         return frame.tolerance_px_for(obj) * self.margin
 
     def patch_counts(self, patch_set) -> np.ndarray:
-        """Crack-free segment counts ``(P, 2)`` of a :class:`geometry.PatchSet` at this density."""
+        """Crack-free segment counts ``(P, 2)`` of a :class:`geometry.PatchSet` at this density, at most
+        :data:`MAX_PLANNED_VERTICES` mesh vertices (:func:`capped_counts`)."""
         if self.level is not None:
-            return patch_set.segment_counts(self.level, self.level)
-        return patch_set.segment_counts(tolerance=self.tolerance)
+            return capped_counts(patch_set.segment_counts(self.level, self.level))
+        return capped_counts(patch_set.segment_counts(tolerance=self.tolerance))
 
 
 class PlannedDrawable:

@@ -28,6 +28,7 @@ from curvepatch.renderer.pipelines.batches import LineBatch, PointBatch
 from curvepatch.renderer.pipelines.counters import DrawStats, PrimitiveCounter
 from curvepatch.renderer.pipelines.drawables import CurveDrawable, SurfaceDrawable
 from curvepatch.renderer.pipelines.frame import FrameState
+from curvepatch.renderer.pipelines.planning import blame, object_box, outside_view
 from curvepatch.renderer.pipelines.programs import Programs
 from curvepatch.renderer.pipelines.style_uniforms import (STROKE_CORE, STROKE_LAYER, STROKE_RIM, STROKE_THIN,
                                                           stroke_uniforms, surface_uniforms)
@@ -59,6 +60,7 @@ class _Item:
     extent: np.ndarray | None = None  # object-space points bounding the curves (layer scissor boxes)
     caption_points: np.ndarray | None = None  # world points placing a labelled object's caption
     centre: np.ndarray | None = None  # world centre of a surface's sample points (back-to-front order)
+    box: np.ndarray | None = None  # object-space corners holding all it draws (view culling), None: never culled
 
     def release_overlays(self) -> None:
         for _, batch, _ in self.overlay_lines:
@@ -131,7 +133,8 @@ class SceneRenderer:
                 self._items.append(_Item(obj))
             item = self._items[index]
             if item.revision != obj.revision:
-                self._rebuild(item)
+                with blame(obj, self.scene.source):
+                    self._rebuild(item)
 
     def _rebuild(self, item: _Item) -> None:
         """Bring ``item``'s drawable and overlay batches up to its object's revision."""
@@ -163,6 +166,10 @@ class SceneRenderer:
             batch.update(point_set.points)
             item.overlay_points.append((point_set, batch))
         item.caption_points = caption_points(obj, item.overlays) if obj.label is not None else None
+        # A caption is placed in screen space, so a labelled object is never culled.
+        overlay_points = [p for line_set, _, _ in item.overlay_lines for p in line_set.polylines] + \
+            [point_set.points for point_set, _ in item.overlay_points]
+        item.box = None if obj.label is not None else object_box(obj, overlay_points)
         item.revision = obj.revision
 
     def drawables(self) -> list:
@@ -215,12 +222,16 @@ class SceneRenderer:
         self._draw_background(framebuffer, size, common)
         visible = [item for item in self._items if item.obj.visible]
         self.stats.objects = len(visible)
+        # Objects wholly outside the view are not planned or drawn (nothing of them would show).
+        visible = [item for item in visible if item.box is None
+                   or not outside_view(frame, item.obj.transform.apply(item.box))]
         self._draw_surfaces(frame, common, visible)
         if not self.scene.is_2d:
             self._draw_depth_tested_curves(framebuffer, frame, common, visible)
         self.ctx.disable(moderngl.DEPTH_TEST)
         for item in visible:
-            self._draw_without_depth(framebuffer, frame, common, item)
+            with blame(item.obj, self.scene.source):
+                self._draw_without_depth(framebuffer, frame, common, item)
         captions = [place(item.obj.label, item.caption_points, frame.camera, frame.image_size, self.scene.background)
                     for item in visible if item.caption_points is not None]
         self._draw_masks(framebuffer, frame, [c for c in captions if c is not None] + self.legend_pieces(frame.image_size))
@@ -271,7 +282,8 @@ class SceneRenderer:
             for item in group:
                 uniforms = {**common, "u_model": mat4(item.obj.transform.matrix()),
                             **surface_uniforms(item.obj.style, item.curvature_scale)}
-                self._counter.count(lambda: item.surface.draw(frame, uniforms), strokes=False)
+                with blame(item.obj, self.scene.source):
+                    self._counter.count(lambda: item.surface.draw(frame, uniforms), strokes=False)
                 self.stats.patches += item.surface.patch_count
         ctx.depth_mask = True
 
@@ -284,7 +296,8 @@ class SceneRenderer:
                 ctx.disable(moderngl.DEPTH_TEST)
                 self._draw_overlay_lines(framebuffer, frame, common, item, above=False)
                 ctx.enable(moderngl.DEPTH_TEST)
-                self._draw_depth_tested_curve(item, frame, common)
+                with blame(item.obj, self.scene.source):
+                    self._draw_depth_tested_curve(item, frame, common)
 
     def _draw_without_depth(self, framebuffer, frame: FrameState, common: dict, item: _Item) -> None:
         """``item``'s layered strokes and dots: its "below" overlays (unless drawn with its 3D curve), its
