@@ -78,8 +78,9 @@ vec4 level_net_point(vec3 p, float w, inout bool bounded) {
 
 // level_net_point of a homogeneous control point h = (w P, w) (lib/buffers.glsl;
 // its weight is 1 unless the primitive is rational). A weight <= 0 voids the
-// quotient-rule bound: `bounded` turns false there too (as the CPU mirror,
-// geometry/tessellate.py level_nets and net_segment_counts, gives NaN).
+// hull's quotient-rule bound: `bounded` turns false there too (as the CPU
+// mirror, geometry/tessellate.py level_nets, gives NaN); lib/tess_levels.glsl
+// level_net gathers such nets centred instead.
 vec4 level_net_homogeneous(vec4 h, bool rational, inout bool bounded) {
     float w = rational ? h.w : 1.0;
     if (w <= 0.0) {
