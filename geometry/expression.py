@@ -32,7 +32,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from .validation import GeometryError
+from .validation import GeometryError, describe
 
 #: The single free variable.
 PARAMETER = "t"
@@ -72,8 +72,25 @@ class ExpressionError(GeometryError):
         if detail:
             text += f"; {detail}"
         if column is not None and source is not None:
-            text += f"\n    {source}\n    {' ' * (column - 1)}^"
+            shown, caret = _excerpt(source, column - 1)
+            text += f"\n    {shown}\n    {' ' * caret}^"
         super().__init__(text)
+
+
+#: Characters of an expression an error quotes around the place it points at (a long input is cut).
+_EXCERPT_WIDTH = 72
+
+
+def _excerpt(source: str, index: int) -> tuple[str, int]:
+    """At most :data:`_EXCERPT_WIDTH` characters of ``source`` around ``index`` ("..." marking cuts) and
+    the caret's offset in them."""
+    if len(source) <= _EXCERPT_WIDTH:
+        return source, index
+    start = max(0, min(index - _EXCERPT_WIDTH // 2, len(source) - _EXCERPT_WIDTH))
+    end = start + _EXCERPT_WIDTH
+    head = "..." if start > 0 else ""
+    tail = "..." if end < len(source) else ""
+    return head + source[start:end] + tail, index - start + len(head)
 
 
 # -- tree -------------------------------------------------------------------------------
@@ -562,7 +579,7 @@ class _Token:
     column: int  # 1-based
 
     def describe(self) -> str:
-        return "end of expression" if self.kind == "end" else repr(self.text)
+        return "end of expression" if self.kind == "end" else describe(self.text)
 
 
 _OPERATORS = ("**", "+", "-", "*", "/", "^", "(", ")", ",")
@@ -596,7 +613,7 @@ def _tokenize(source: str, field: str) -> list[_Token]:
                     pass  # "2e" followed by a name: leave "e..." for the name rule (reported below)
                 else:
                     raise ExpressionError(
-                        field, f"malformed number {source[start:j]!r}", source, start + 1, "an exponent needs digits"
+                        field, f"malformed number {describe(source[start:j])}", source, start + 1, "an exponent needs digits"
                     )
             tokens.append(_Token("number", source[start:i], start + 1))
             continue
@@ -723,18 +740,18 @@ class _Parser:
         is_call = self.current.kind == "op" and self.current.text == "("
         if name == PARAMETER or name in CONSTANTS:
             if is_call:
-                raise self.error(f"{name!r} is not a function", self.current, f"write '*' to multiply, e.g. '{name}*(...)'")
+                raise self.error(f"{describe(name)} is not a function", self.current, f"write '*' to multiply, e.g. '{name}*(...)'")
             return Parameter() if name == PARAMETER else Constant(name)
         if name not in ALLOWED_FUNCTIONS:
             kind = "function" if is_call else "name"
             raise self.error(
-                f"unknown {kind} {name!r}",
+                f"unknown {kind} {describe(name)}",
                 token,
                 f"allowed: the parameter 't', the constants {', '.join(sorted(CONSTANTS))} "
                 f"and the functions {', '.join(ALLOWED_FUNCTIONS)}",
             )
         if not is_call:
-            raise self.error(f"function {name!r} needs an argument in parentheses", token, f"e.g. '{name}(t)'")
+            raise self.error(f"function {describe(name)} needs an argument in parentheses", token, f"e.g. '{name}(t)'")
         opening = self.advance()
         arguments = [self.nested(self.sum, opening)]
         while self.accept(",") is not None:
@@ -742,7 +759,7 @@ class _Parser:
         closing = self.current
         if self.accept(")") is None:
             raise self.error(
-                f"expected ')' to close the call of {name!r} at column {opening.column}, found {closing.describe()}",
+                f"expected ')' to close the call of {describe(name)} at column {opening.column}, found {closing.describe()}",
                 closing,
             )
         wanted = 2 if name == "pow" else 1
@@ -760,7 +777,7 @@ def parse_expression(source: str, field: str = "expression") -> Node:
     always fits on one line of an error message (and of a GLSL comment).
     """
     if not isinstance(source, str):
-        raise ExpressionError(field, f"expected an expression string, got {type(source).__name__} {source!r}")
+        raise ExpressionError(field, f"expected an expression string, got {type(source).__name__} {describe(source)}")
     node = _Parser(source, field).parse()
     height = node.depth()
     if height > MAX_DEPTH:
@@ -773,13 +790,13 @@ def parse_constant(source, field: str) -> float:
     if isinstance(source, str):
         node = parse_expression(source, field)
         if not node.is_constant():
-            raise ExpressionError(field, f"must be a constant expression (no 't'), got {source!r}")
+            raise ExpressionError(field, f"must be a constant expression (no 't'), got {describe(source)}")
         with np.errstate(all="ignore"):
             value = float(node.evaluate(np.float64(0.0)))
     elif isinstance(source, (int, float, np.integer, np.floating)) and not isinstance(source, bool):
         value = float(source)
     else:
-        raise ExpressionError(field, f"expected a number or a constant expression string, got {source!r}")
+        raise ExpressionError(field, f"expected a number or a constant expression string, got {describe(source)}")
     if not math.isfinite(value):
         raise ExpressionError(field, f"is not finite ({value!r}); give a finite number")
     return value

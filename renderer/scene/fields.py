@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from curvepatch.geometry.validation import as_int
+from curvepatch.geometry.validation import as_int, describe
 
 
 #: The largest magnitude a float64 holds; a JSON number beyond it is refused.
@@ -93,13 +93,26 @@ def mapping(value: Any, path: str, allowed: Iterable[str], required: Iterable[st
     allowed = list(allowed)
     for key in value:
         if not isinstance(key, str) or key not in allowed:
-            close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
-            hint = f" (did you mean {close[0]!r}?)" if close else f"; known keys: {', '.join(sorted(allowed))}"
-            raise SceneError(f"{join(path, str(key))}: unknown key {key!r}{hint}")
+            close = _close_match(str(key), allowed, 0.6)
+            hint = f" (did you mean {close!r}?)" if close else f"; known keys: {', '.join(sorted(allowed))}"
+            shown = str(key) if len(str(key)) <= 60 else str(key)[:57] + "..."
+            raise SceneError(f"{join(path, shown)}: unknown key {describe(key)}{hint}")
     for key in required:
         if key not in value:
             raise SceneError(f"{path or 'scene'}: missing required key {key!r}")
     return value
+
+
+#: Longest text a did-you-mean compares (difflib's time grows with the product of the lengths).
+_MAX_MATCHED_LENGTH = 64
+
+
+def _close_match(text: str, choices: list[str], cutoff: float) -> str | None:
+    """The choice closest to ``text`` (difflib), or None; long texts are not compared."""
+    if len(text) > _MAX_MATCHED_LENGTH:
+        return None
+    close = difflib.get_close_matches(text, choices, n=1, cutoff=cutoff)
+    return close[0] if close else None
 
 
 def number(value: Any, path: str, minimum: float | None = None, maximum: float | None = None,
@@ -143,9 +156,9 @@ def string(value: Any, path: str, choices: Iterable[str] | None = None) -> str:
     if choices is not None:
         choices = list(choices)
         if value not in choices:
-            close = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise SceneError(f"{path}: expected one of {', '.join(map(repr, choices))}, got {value!r}{hint}")
+            close = _close_match(value, choices, 0.5)
+            hint = f" (did you mean {close!r}?)" if close else ""
+            raise SceneError(f"{path}: expected one of {', '.join(map(repr, choices))}, got {describe(value)}{hint}")
     return value
 
 

@@ -126,9 +126,9 @@ class ObjectKind:
                 params[key] = spec.read(data[key], fields.join(path, key), context)
         try:
             return params, self.build(params, context)
-        except SceneError:
-            raise
-        except (ValueError, OSError) as exc:  # geometry errors name the argument = the JSON key
+        except (ValueError, OSError, ArithmeticError) as exc:  # builder and geometry errors name the key
+            if isinstance(exc, SceneError) and str(exc).startswith((f"{path}:", f"{path}.", f"{path}[")):
+                raise
             raise SceneError(f"{path}: {exc}") from None
 
 
