@@ -13,7 +13,10 @@ isolated root is refined by safeguarded Newton (bisection fallback); piece
 ends are candidates too. Every candidate is kept until the per-query minimum
 is taken, so cusps (``P' = 0``, a root of ``g``), equidistant points (a query
 on the evolute: a double root) and end points are all handled by the same
-rule. Everything is vectorized over queries and pieces.
+rule. Everything is vectorized over queries and pieces. At most 256 live
+intervals per query are kept at a level (those with the smallest lower
+bounds); more survive only where many points are equidistant to round-off
+(a query at a circle's centre), where any of them is a nearest point.
 
 Surfaces (Bezier patches and everything that converts to them): subdivision
 of the control nets with the box of the net as a lower bound (the patch lies
@@ -53,6 +56,8 @@ _MAX_PATCH_DEPTH = 8
 _MAX_PATCHES_PER_QUERY = 64
 #: Newton iterations on a patch.
 _SURFACE_ITERATIONS = 40
+#: Step halvings of one Newton iteration before the entry stops.
+_LINE_SEARCH_HALVINGS = 12
 
 
 def as_query_points(points, dimension: int, name: str = "points") -> np.ndarray:
@@ -534,8 +539,9 @@ def _patch_newton(nets: np.ndarray, q: np.ndarray, uv: np.ndarray) -> tuple[np.n
     Coordinates at a bound whose gradient points outwards are held there;
     the Hessian falls back to Gauss-Newton ``J^T J`` where it is not positive
     definite; a step is taken only if it decreases the distance (halving up
-    to 20 times), so the result is never worse than the start. An entry
-    stops once its step no longer decreases the distance.
+    to 12 times), so the result is never worse than the start. An entry
+    stops once its step no longer decreases the distance or moves it by
+    more than 1e-15.
     """
     uv = uv.copy()
     value = np.sum((patch_jet(nets, uv[:, 0], uv[:, 1], 0)[0, 0] - q) ** 2, axis=-1)
@@ -573,7 +579,7 @@ def _patch_newton(nets: np.ndarray, q: np.ndarray, uv: np.ndarray) -> tuple[np.n
         factor = np.ones(active.size)
         pending = np.any(step != 0, axis=1)
         improved = np.zeros(active.size, dtype=bool)
-        for _ in range(20):
+        for _ in range(_LINE_SEARCH_HALVINGS):
             if not pending.any():
                 break
             index = np.flatnonzero(pending)
@@ -581,7 +587,7 @@ def _patch_newton(nets: np.ndarray, q: np.ndarray, uv: np.ndarray) -> tuple[np.n
             point = patch_jet(net[index], trial[:, 0], trial[:, 1], 0)[0, 0]
             trial_value = np.sum((point - target[index]) ** 2, axis=-1)
             ok = trial_value < value[active[index]]
-            moved = np.any(trial[ok] != x[index[ok]], axis=1)
+            moved = np.any(np.abs(trial[ok] - x[index[ok]]) > 1e-15, axis=1)
             uv[active[index[ok]]] = trial[ok]
             value[active[index[ok]]] = trial_value[ok]
             improved[index[ok][moved]] = True

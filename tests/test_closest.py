@@ -52,7 +52,8 @@ def test_never_farther_than_any_of_1000_samples(name):
     lo_t, hi_t = curve.domain
     assert np.all((t >= lo_t) & (t <= hi_t))
     np.testing.assert_allclose(distance, np.linalg.norm(curve.evaluate(t) - points, axis=-1), rtol=0, atol=1e-14)
-    slack = 1e-12 if curve.has_bezier_form else 2e-9 * float(np.linalg.norm(hi - lo))
+    # A native curve's guarantee is twice its tolerance (1e-6 of the sampled box by default).
+    slack = 1e-12 if curve.has_bezier_form else 2e-6 * float(np.linalg.norm(hi - lo - 2.0))
     assert np.all(distance <= _sampled_distance(curve, points) + slack)
 
 
@@ -176,3 +177,17 @@ def test_bspline_surface_parameters_are_in_its_domain():
     assert np.all((uv[:, 0] >= u0) & (uv[:, 0] <= u1) & (uv[:, 1] >= v0) & (uv[:, 1] <= v1))
     grid = surface.grid(40, 40).reshape(-1, 3)
     assert np.all(distance <= np.linalg.norm(points[:, None] - grid[None], axis=-1).min(axis=1) + 1e-12)
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    st.integers(1, 3), st.integers(1, 3), st.integers(0, 2**32 - 1), st.booleans(),
+)
+def test_property_patch_closest_point_beats_every_sample(m, n, seed, rational):
+    rng = np.random.default_rng(seed)
+    patch = G.BezierPatch(rng.uniform(-1.0, 1.0, (m + 1, n + 1, 3)),
+                          rng.uniform(0.3, 3.0, (m + 1, n + 1)) if rational else None)
+    points = rng.uniform(-1.5, 1.5, (20, 3))
+    _, distance = patch.project(points)
+    samples = patch.evaluate(*rng.uniform(0.0, 1.0, (2, 1000)))
+    assert np.all(distance <= np.linalg.norm(points[:, None] - samples[None], axis=-1).min(axis=1) + 1e-12)
