@@ -91,6 +91,47 @@ def test_the_captured_polyline_is_within_the_tolerance_of_the_exact_curve(ctx, w
         assert len(t) - 1 > evaluator.level_cap  # more than one sub-domain at the cap
 
 
+
+@pytest.mark.parametrize("w", WEIGHTS)
+def test_the_drawn_polyline_is_within_tolerance_px_of_the_exact_curve(ctx, w):
+    """The GPU's screen-space count at the scene's camera (the count kernel: the control stage's GLSL) is the
+    CPU mirror's; the polyline the tessellation pipeline draws from it (S sub-domains of ceil(N / S) uniform
+    segments) stays within the pixel tolerance of the exact curve, projected."""
+    from curvepatch.geometry.tessellate import net_segment_counts
+    from curvepatch.renderer.gpu.context import gl_info
+    from curvepatch.renderer.gpu.levels import safe_level, subdivisions_for
+    from curvepatch.renderer.output.offscreen import OffscreenRenderer
+    from curvepatch.renderer.pipelines.frame import FrameState
+
+    width, height, tolerance_px = 240, 200, 0.25
+    with OffscreenRenderer(_scene(w), width, height, samples=1, pipeline="compute", ctx=ctx) as off:
+        off.render()
+        drawable = off.renderer._items[0].curves
+        frame = FrameState(off.camera(), (width, height), (width, height), (0, 0), off.scene.lights, tolerance_px,
+                           None)
+        mvp = frame.model_view_projection(off.scene.objects[0])
+        gpu = drawable._screen_counts(frame, tolerance_px)
+        (nets,) = drawable.primitives.groups
+        (denominators,) = drawable.primitives.group_denominators
+    mirror = net_segment_counts(nets, tolerance_px, False, mvp, (width, height), denominators=denominators)
+    count = int(gpu[0])
+    assert count == max(1.0, np.ceil(mirror[0]))
+    subdivisions = subdivisions_for(count, safe_level(gl_info(ctx)))
+    segments = subdivisions * -(-count // subdivisions)
+    t = np.linspace(0.0, 1.0, 16 * segments + 1)
+
+    def pixels(points: np.ndarray) -> np.ndarray:
+        clip = np.concatenate([points, np.zeros((len(points), 1)), np.ones((len(points), 1))], axis=1) @ mvp.T
+        return (clip[:, :2] / clip[:, 3:] * 0.5 + 0.5) * np.array([width, height])
+
+    curve = pixels(quadratic(w).evaluate(t[:-1])).reshape(segments, 16, 2)
+    ends = pixels(quadratic(w).evaluate(np.linspace(0.0, 1.0, segments + 1)))
+    s = np.linspace(0.0, 1.0, 17)[:-1, None]
+    chords = ends[:-1, None] + (ends[1:] - ends[:-1])[:, None] * s
+    error = np.linalg.norm(curve - chords, axis=-1).max()
+    assert error <= tolerance_px, f"w = {w}: {error:.3g} px from the curve at {segments} segments"
+
+
 def _patch_net() -> np.ndarray:
     """A biquadratic net ``(3, 3, 4)``, rows ``(w P, w)``: an inner and an edge weight < 0, the denominator
     at least 0.2 on ``[0, 1]^2`` (float32-exact, as the GPU holds it)."""
