@@ -118,6 +118,8 @@ class SceneRenderer:
         self.stats = DrawStats()
         self._counts_pending = False
         self._legend_pieces: tuple[tuple, list[Caption]] | None = None  # (what they depend on, pieces)
+        self._legend_image: tuple[tuple, moderngl.Texture, int, int] | None = None  # (key, texture, x, y)
+        self._image_vao: moderngl.VertexArray | None = None
 
     # -- resources ---------------------------------------------------------------------------------
     def sync(self) -> None:
@@ -185,6 +187,11 @@ class SceneRenderer:
             self._layer = None
         self._empty_vao.release()
         self._composite_vao.release()
+        if self._image_vao is not None:
+            self._image_vao.release()
+        if self._legend_image is not None:
+            self._legend_image[1].release()
+            self._legend_image = None
         self._counter.release()
 
     # -- drawing -----------------------------------------------------------------------------------
@@ -234,7 +241,8 @@ class SceneRenderer:
                 self._draw_without_depth(framebuffer, frame, common, item)
         captions = [place(item.obj.label, item.caption_points, frame.camera, frame.image_size, self.scene.background)
                     for item in visible if item.caption_points is not None]
-        self._draw_masks(framebuffer, frame, [c for c in captions if c is not None] + self.legend_pieces(frame.image_size))
+        self._draw_masks(framebuffer, frame, [c for c in captions if c is not None])
+        self._draw_legend(framebuffer, frame)
         self.ctx.disable(moderngl.BLEND)
         self._counts_pending = True
         return self.counted_stats() if wait_for_counts else self.stats
@@ -401,8 +409,42 @@ class SceneRenderer:
             self._legend_pieces = (key, legend.layout(spec, entries, tuple(image_size), self.scene.background))
         return self._legend_pieces[1]
 
+    def _draw_legend(self, framebuffer, frame: FrameState) -> None:
+        """The legend (:func:`renderer.scene.legend.image`, uploaded once per layout) in one premultiplied
+        pass, scissored to the part of its box in this target."""
+        pieces = self.legend_pieces(frame.image_size)
+        if not pieces:
+            return
+        key = self._legend_pieces[0]
+        if self._legend_image is None or self._legend_image[0] != key:
+            if self._legend_image is not None:
+                self._legend_image[1].release()
+            x, y, rgba = legend.image(pieces)
+            texture = self.ctx.texture((rgba.shape[1], rgba.shape[0]), 4, np.ascontiguousarray(rgba[::-1]).tobytes(),
+                                       alignment=1)
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._legend_image = (key, texture, x, y)
+        _, texture, x, y = self._legend_image
+        (w, h), (_, image_height), (tx, ty) = frame.viewport, frame.image_size, frame.tile_offset
+        gx, gy = x - tx, image_height - y - texture.height - ty  # GL: the image's lower-left pixel here
+        cx0, cy0, cx1, cy1 = max(gx, 0), max(gy, 0), min(gx + texture.width, w), min(gy + texture.height, h)
+        if cx1 <= cx0 or cy1 <= cy0:
+            return
+        program = self.programs.get("image", vertex="render/fullscreen.vert", fragment="render/image.frag")
+        if self._image_vao is None:
+            self._image_vao = self.ctx.vertex_array(program, [])
+        framebuffer.use()
+        self.ctx.viewport = (0, 0, w, h)
+        self.ctx.scissor = (cx0, cy0, cx1 - cx0, cy1 - cy0)
+        self.ctx.blend_equation = moderngl.FUNC_ADD
+        self.ctx.blend_func = PREMULTIPLIED
+        texture.use(0)
+        set_uniforms(program, {"u_image": 0, "u_origin": (gx, gy)})
+        self._image_vao.render(moderngl.TRIANGLES, vertices=3)
+        self.ctx.scissor = None
+
     def _draw_masks(self, framebuffer, frame: FrameState, pieces: list[Caption]) -> None:
-        """Captions and legend pieces, in order: each mask goes into the layer where it falls in this target,
+        """Caption masks, in order: each mask goes into the layer where it falls in this target,
         then the composite pass blends it in its colour. Masks are uploaded together before their
         composites (an upload into a texture that pending draws read makes the driver wait), unless one
         would overwrite another's pixels before those were composited."""

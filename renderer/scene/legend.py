@@ -15,10 +15,11 @@ entry (:class:`LegendEntry`) per visible surface shaded ``"curvature"`` or
 The colours are those of a surface point facing the camera (the shaders
 darken points turned away by up to 40%). The legend is laid out as
 :class:`~renderer.scene.captions.Caption` pieces (a coverage mask, its place in
-whole-image pixels, a colour): a translucent panel, the bar one column per
-piece, tick marks and text (rasterized like the captions). The renderer
-composites them after the captions, so tiled and untiled renders and every
-pipeline draw the same legend pixels.
+whole-image pixels, a colour): a translucent panel, the bar one run of
+equal 8-bit colour per piece, tick marks and text (rasterized like the
+captions). :func:`image` composites them on the CPU into one premultiplied
+RGBA image, which the renderer draws after the captions in one pass, so
+tiled and untiled renders and every pipeline draw the same legend pixels.
 """
 
 from __future__ import annotations
@@ -235,6 +236,28 @@ def layout(legend: Legend, items: list[LegendEntry], image_size: tuple[int, int]
     return placed
 
 
+def image(pieces: list[Caption]) -> tuple[int, int, np.ndarray] | None:
+    """The pieces composited in order over transparency, as the layer composite pass would draw them:
+    ``(x, y, rgba)`` with ``rgba`` premultiplied uint8 ``(h, w, 4)`` (top row first) the size of the
+    panel, whose top-left pixel is column ``x``, row ``y`` of the whole image; None without pieces."""
+    box = panel_box(pieces)
+    if box is None:
+        return None
+    x0, y0, w, h = box
+    out = np.zeros((h, w, 4))
+    for piece in pieces:
+        rows, columns = piece.mask.shape
+        top, left = piece.y - y0, piece.x - x0
+        t0, l0, t1, l1 = max(top, 0), max(left, 0), min(top + rows, h), min(left + columns, w)
+        if t1 <= t0 or l1 <= l0:
+            continue
+        alpha = piece.mask[t0 - top:t1 - top, l0 - left:l1 - left, None] / 255.0 * piece.color[3]
+        source = np.concatenate([np.broadcast_to(np.asarray(piece.color[:3]), alpha.shape[:2] + (3,)) * alpha, alpha],
+                                axis=-1)
+        out[t0:t1, l0:l1] = source + out[t0:t1, l0:l1] * (1.0 - alpha)
+    return x0, y0, np.round(np.clip(out, 0.0, 1.0) * 255.0).astype(np.uint8)
+
+
 def panel_box(pieces: list[Caption]) -> tuple[int, int, int, int] | None:
     """The legend panel's box ``(x, y, w, h)`` in whole-image pixels (origin top-left), or None."""
     if not pieces:
@@ -244,4 +267,4 @@ def panel_box(pieces: list[Caption]) -> tuple[int, int, int, int] | None:
 
 
 __all__ = ["Legend", "LegendEntry", "POSITIONS", "LEGEND_SHADINGS", "diverging_ramp", "zebra_shade", "linear_to_srgb",
-           "entry_for", "entries", "layout", "panel_box"]
+           "entry_for", "entries", "layout", "image", "panel_box"]
