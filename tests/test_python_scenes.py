@@ -67,6 +67,19 @@ def test_keyword_styles_are_validated_like_a_file_style():
     assert surface.style.shading == "zebra" and surface.style.zebra_stripes == 6
 
 
+def test_a_python_object_draws_its_control_polygon():
+    scene = renderer.Scene()
+    curve = scene.add(geometry.BezierCurve(ARC), control_polygon=True, control_points=True)
+    assert np.array_equal(curve.control_polygon(), np.asarray(ARC, dtype=float))
+    spline = scene.add(geometry.CatmullRomSpline([[0, 0], [1, 2], [3, 2], [4, 0]]), control_points=True)
+    assert np.array_equal(spline.control_polygon(), [[0, 0], [1, 2], [3, 2], [4, 0]])
+    image = np.asarray(renderer.render(scene, width=120, height=80, samples=1))
+    bare = np.asarray(renderer.render(renderer.Scene([geometry.BezierCurve(ARC),
+                                                      geometry.CatmullRomSpline([[0, 0], [1, 2], [3, 2], [4, 0]])]),
+                                      width=120, height=80, samples=1))
+    assert np.count_nonzero(np.abs(image.astype(int) - bare.astype(int)).max(axis=-1) > 60) > 20  # polygon and dots
+
+
 def test_python_objects_refuse_save_and_update_with_the_fix():
     scene = renderer.Scene([geometry.BezierCurve(ARC)])
     with pytest.raises(renderer.SceneError, match=r"objects\[0\]: .*Python BezierCurve.*add it as a dictionary"):

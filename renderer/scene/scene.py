@@ -68,6 +68,8 @@ MAX_COORDINATE = 1e18
 
 
 COMMON_KEYS = ("type", "name", "label", "style", "transform", "visible")
+#: The keys of a kind's point list (its control polygon), read from a geometry object given in Python.
+POINT_KEYS = ("control_points", "points")
 
 
 # -- transforms ---------------------------------------------------------------------------------
@@ -344,7 +346,11 @@ def geometry_object(value: Any, path: str, context: LoadContext, index: int,
     object has no scene-file form: :meth:`SceneObject.to_json` and :meth:`SceneObject.update` refuse it."""
     kind_name = kind_of(value, path)
     data = fields.mapping(fields.to_json(dict(options or {})), path, COMMON_KEYS[1:])
-    return _dressed(kind_name, {}, value, data, path, context, index, python_object=True)
+    # The point list of a kind that takes one is the same-named property of its geometry (the control
+    # polygon the overlays draw).
+    params = {key: np.asarray(getattr(value, key), dtype=np.float64) for key in POINT_KEYS
+              if key in OBJECT_KINDS[kind_name].keys}
+    return _dressed(kind_name, params, value, data, path, context, index, python_object=True)
 
 
 def kind_of(value: Any, path: str = "object") -> str:
@@ -665,6 +671,10 @@ class Scene:
     def from_json(cls, data: Any, base_dir: Path | str | None = None, source: str = "scene") -> "Scene":
         """Build a scene from parsed JSON; relative paths resolve against ``base_dir``."""
         top = fields.mapping(data, "", SCENE_KEYS, required=("objects",))
+        # The limits first, before anything is read (checking the nesting walks every list).
+        if isinstance(top["objects"], (list, tuple)) and len(top["objects"]) > MAX_OBJECTS:
+            raise SceneError(f"objects: {len(top['objects'])} objects exceed the limit of {MAX_OBJECTS} per scene")
+        fields.check_nesting(top)
         if "version" in top:
             version = fields.integer(top["version"], "version")
             if version != FORMAT_VERSION:
@@ -688,9 +698,6 @@ class Scene:
         objects = top["objects"]
         if not isinstance(objects, (list, tuple)):
             raise SceneError(f"objects: expected a list of objects, got {fields._kind(objects)}")
-        if len(objects) > MAX_OBJECTS:
-            raise SceneError(f"objects: {len(objects)} objects exceed the limit of {MAX_OBJECTS} per scene")
-        fields.check_nesting(data)
         for i, item in enumerate(objects):
             scene.objects.append(build_object(item, f"objects[{i}]", scene.context, i))
         return scene
