@@ -5,8 +5,10 @@ on ``(u, v)`` in [0, 1]^2 (``w_ij = 1`` for polynomial patches; the bicubic
 case is ``m = n = 3`` with 16 control points). Rational patches work in
 homogeneous coordinates ``H_ij = (w_ij P_ij, w_ij)``: evaluation, subdivision
 and degree elevation act on ``H`` and the projection divides by the last
-coordinate. Weights must be > 0, which keeps the denominator positive and
-the patch inside the convex hull of its control net.
+coordinate. Weights may have either sign while the denominator keeps one
+sign on the parameter square (checked by subdividing its Bernstein
+coefficients, :func:`tensor_min_abs`); weights > 0 keep it positive and the
+patch inside the convex hull of its control net.
 """
 
 from __future__ import annotations
@@ -24,6 +26,10 @@ _UNIT = (0.0, 1.0)
 _BOX_PIECE_CAP = 4096
 #: Refinement rounds of the bounding-box search (each halves every live piece once).
 _BOX_ROUNDS = 80
+#: Halvings per direction before the lower bound of a patch's denominator gives up (it is then 0: no bound).
+DENOMINATOR_DEPTH = 24
+#: Pieces that search keeps at once before it gives up (a denominator that nearly vanishes along a curve).
+DENOMINATOR_PIECES = 1 << 14
 
 
 def split_nets(nets: np.ndarray, axis: int, t) -> tuple[np.ndarray, np.ndarray]:
@@ -37,6 +43,43 @@ def split_nets(nets: np.ndarray, axis: int, t) -> tuple[np.ndarray, np.ndarray]:
     polygons = np.moveaxis(nets, axis, -2)  # (N, other, rows along axis, c)
     left, right = split_polygons(polygons, np.reshape(np.asarray(t, dtype=np.float64), (-1, 1)))
     return np.moveaxis(left, -2, axis), np.moveaxis(right, -2, axis)
+
+
+def tensor_min_abs(weights: np.ndarray, relative: float = 0.5) -> float:
+    """A lower bound of ``min |w(u, v)|`` on ``[0, 1]^2`` of the tensor-product Bernstein function with
+    coefficients ``weights`` ``(m + 1, n + 1)`` (trusted float64); 0.0 where ``w`` may vanish.
+
+    :func:`geometry.bernstein.bernstein_min_abs` in two variables: a piece
+    whose coefficients share one strict sign bounds ``|w|`` there by its
+    smallest ``|c|`` (convex hull), and its corner coefficients are values
+    of ``w`` (an upper bound of the minimum, and a sign change or a zero
+    there means ``w`` vanishes). Pieces are quartered (de Casteljau at 1/2
+    along both directions) until every bound is within ``relative`` of the
+    best upper bound; 0.0 after :data:`DENOMINATOR_DEPTH` halvings or with
+    more than :data:`DENOMINATOR_PIECES` pieces left. The level bound of
+    :mod:`geometry.tessellate` and the constructor's check use it.
+    """
+    live = weights[None, :, :, None]
+    lower = upper = np.inf
+    for depth in range(DENOMINATOR_DEPTH + 1):
+        corners = live[:, [0, 0, -1, -1], [0, -1, 0, -1], 0]
+        if np.any(corners == 0.0) or (np.any(corners > 0.0) and np.any(corners < 0.0)):
+            return 0.0
+        upper = min(upper, float(np.abs(corners).min()))
+        values = live[..., 0].reshape(live.shape[0], -1)
+        signed = np.all(values > 0.0, axis=1) | np.all(values < 0.0, axis=1)
+        bound = np.where(signed, np.abs(values).min(axis=1), 0.0)
+        settled = signed & (bound >= relative * upper)
+        if settled.any():
+            lower = min(lower, float(bound[settled].min()))
+        live = live[~settled]
+        if not live.size:
+            return lower
+        if depth == DENOMINATOR_DEPTH or live.shape[0] > DENOMINATOR_PIECES:
+            return 0.0
+        halves = np.concatenate(split_nets(live, 1, 0.5))
+        live = np.concatenate(split_nets(halves, 2, 0.5))
+    return 0.0
 
 
 def _bend(values: np.ndarray, axis: int) -> np.ndarray:
@@ -59,13 +102,21 @@ class BezierPatch(TensorSurface):
 
     ``control_net``: ``(m + 1, n + 1, d)``; ``control_net[i, j]`` is the
     coefficient of ``b_i^m(u) b_j^n(v)``. ``weights``: optional
-    ``(m + 1, n + 1)``, all > 0; given, the patch is rational. Parameters
+    ``(m + 1, n + 1)`` whose denominator does not vanish on the square (all
+    > 0, or any signs that keep it away from 0); given, the patch is
+    rational. Parameters
     outside [0, 1] are a DomainError. Instances are immutable (read-only
     copies of the net and weights).
     """
 
     def __init__(self, control_net, weights=None):
-        self._set_control(as_control_net(control_net), weights)
+        self._set_control(as_control_net(control_net), weights, positive=False)
+        w = self._weights
+        if w is not None and not (np.all(w > 0) or np.all(w < 0)) and tensor_min_abs(w) == 0.0:
+            raise GeometryError(
+                "weights: the rational denominator sum_ij b_i(u) b_j(v) w_ij vanishes (or comes too close to 0 "
+                "to tell) on [0, 1]^2; choose weights that keep it away from 0 (e.g. all > 0)"
+            )
 
     # -- properties --------------------------------------------------------------------
     @property
@@ -244,7 +295,7 @@ class BezierPatch(TensorSurface):
         for _ in range(_BOX_ROUNDS):
             f = values(nets)
             best_corner = max(best_corner, float(f[:, [0, 0, -1, -1], [0, -1, 0, -1]].max()))
-            upper = f.reshape(f.shape[0], -1).max(axis=1)
+            upper = self._piece_upper(nets, f)
             keep = upper > best_corner + tolerance
             if not keep.all():
                 best_dropped = max(best_dropped, float(upper[~keep].max()))
@@ -257,8 +308,17 @@ class BezierPatch(TensorSurface):
                 if chosen.any():
                     halves.extend(split_nets(nets[chosen], axis, 0.5))
             nets = np.concatenate(halves, axis=0)
-        remaining = values(nets).reshape(nets.shape[0], -1).max(axis=1).max() if nets.shape[0] else -np.inf
+        remaining = self._piece_upper(nets, values(nets)).max() if nets.shape[0] else -np.inf
         return float(max(best_dropped, remaining, best_corner))
+
+    def _piece_upper(self, nets: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """Upper bounds ``(N,)`` of a coordinate over pieces from its net values ``f``: the largest (convex
+        hull), or inf on a rational piece whose weights do not share one sign (the surface leaves the hull)."""
+        upper = f.reshape(f.shape[0], -1).max(axis=1)
+        if self.is_rational:
+            w = nets[..., -1].reshape(nets.shape[0], -1)
+            upper = np.where(np.all(w > 0, axis=1) | np.all(w < 0, axis=1), upper, np.inf)
+        return upper
 
     # -- tessellation ----------------------------------------------------------------------
     def tessellate(self, nu: int | None = None, nv: int | None = None, *, tolerance: float | None = None):

@@ -64,7 +64,7 @@ from .validation import GeometryError, as_instances, as_int, positive_scalar
 from .bernstein import bernstein_min_abs
 from .bezier import BezierCurve
 from .flatten import segments_for_tolerance
-from .patch import BezierPatch, split_nets
+from .patch import BezierPatch, split_nets, tensor_min_abs
 
 #: Patch edges in OpenGL quad-tessellation order: ``gl_TessLevelOuter[k]`` belongs to ``EDGES[k]``
 #: when ``gl_TessCoord.xy = (u, v)``. ``"u0"`` is the edge ``u = 0`` (it runs along ``v``).
@@ -76,10 +76,6 @@ MAX_SEGMENTS = 4096
 #: NURBS sphere patch: 34, 16, 13, 10 against a true max |S_uu| of 5.5 for 0..3 levels).
 POLYNOMIAL_BOUND_LEVELS = 1
 RATIONAL_BOUND_LEVELS = 3
-#: Halvings per direction before the lower bound of a patch's denominator gives up (it is then 0: no bound).
-DENOMINATOR_DEPTH = 24
-#: Pieces that search keeps at once before it gives up (a denominator that nearly vanishes along a curve).
-DENOMINATOR_PIECES = 1 << 14
 
 
 def edge_coefficients(homogeneous: np.ndarray, edge: str) -> np.ndarray:
@@ -224,9 +220,30 @@ def second_derivative_bounds(
     for _ in range(levels):
         nets = np.concatenate(split_nets(nets, 1, 0.5))
         nets = np.concatenate(split_nets(nets, 2, 0.5))
-    m_uu, m_uv, m_vv = net_second_derivative_bounds(nets, rational)
+    m_uu, m_uv, m_vv = _piece_bounds(nets, rational)
     scale = 4.0**levels
     return float(m_uu.max()) * scale, float(m_uv.max()) * scale, float(m_vv.max()) * scale
+
+
+def _piece_bounds(nets: np.ndarray, rational: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`net_second_derivative_bounds` of stacked homogeneous nets ``(N, m + 1, n + 1, d + 1)``; a
+    rational net with a weight ``<= 0`` takes the centred bound (:func:`centred_level_nets`) with its
+    denominator's lower bound (:func:`geometry.patch.tensor_min_abs`), inf where that is 0."""
+    w = nets[..., -1]
+    positive = np.all(w > 0.0, axis=(1, 2))
+    if not rational or positive.all():
+        return net_second_derivative_bounds(nets, rational)
+    bounds = [np.full(nets.shape[0], np.inf) for _ in range(3)]
+    if positive.any():
+        for out, part in zip(bounds, net_second_derivative_bounds(nets[positive], True)):
+            out[positive] = part
+    others = np.nonzero(~positive)[0]
+    lower = _weights_min_abs(w[others], tensor_min_abs)
+    rows, denominators, bounded = centred_level_nets(nets[others], lower)
+    if bounded.any():
+        for out, part in zip(bounds, net_second_derivative_bounds(rows[bounded], True, denominators[bounded])):
+            out[others[bounded]] = part
+    return tuple(bounds)
 
 
 def _as_patch(patch) -> BezierPatch:
@@ -415,42 +432,6 @@ def level_nets(nets: np.ndarray, projection=None, viewport=None) -> tuple[np.nda
     return screen, bounded
 
 
-def _tensor_min_abs(weights: np.ndarray, relative: float = 0.5) -> float:
-    """A lower bound of ``min |w(u, v)|`` on ``[0, 1]^2`` of the tensor-product Bernstein function with
-    coefficients ``weights`` ``(m + 1, n + 1)``; 0.0 where ``w`` may vanish.
-
-    :func:`geometry.bernstein.bernstein_min_abs` in two variables: a piece
-    whose coefficients share one strict sign bounds ``|w|`` there by its
-    smallest ``|c|`` (convex hull), and its corner coefficients are values
-    of ``w`` (an upper bound of the minimum, and a sign change or a zero
-    there means ``w`` vanishes). Pieces are quartered (de Casteljau at 1/2
-    along both directions) until every bound is within ``relative`` of the
-    best upper bound; 0.0 after :data:`DENOMINATOR_DEPTH` halvings or with
-    more than :data:`DENOMINATOR_PIECES` pieces left.
-    """
-    live = weights[None, :, :, None]
-    lower = upper = np.inf
-    for depth in range(DENOMINATOR_DEPTH + 1):
-        corners = live[:, [0, 0, -1, -1], [0, -1, 0, -1], 0]
-        if np.any(corners == 0.0) or (np.any(corners > 0.0) and np.any(corners < 0.0)):
-            return 0.0
-        upper = min(upper, float(np.abs(corners).min()))
-        values = live[..., 0].reshape(live.shape[0], -1)
-        signed = np.all(values > 0.0, axis=1) | np.all(values < 0.0, axis=1)
-        bound = np.where(signed, np.abs(values).min(axis=1), 0.0)
-        settled = signed & (bound >= relative * upper)
-        if settled.any():
-            lower = min(lower, float(bound[settled].min()))
-        live = live[~settled]
-        if not live.size:
-            return lower
-        if depth == DENOMINATOR_DEPTH or live.shape[0] > DENOMINATOR_PIECES:
-            return 0.0
-        halves = np.concatenate(split_nets(live, 1, 0.5))
-        live = np.concatenate(split_nets(halves, 2, 0.5))
-    return 0.0
-
-
 def net_denominator_bounds(nets, patches: bool) -> np.ndarray:
     """Lower bounds of ``|w|`` on each net's domain, the values ``lib/buffers.glsl`` DENOMINATORS holds.
 
@@ -469,7 +450,7 @@ def net_denominator_bounds(nets, patches: bool) -> np.ndarray:
         raise GeometryError(f"nets: expected homogeneous nets of shape (N, m + 1, n + 1, 4), got {nets.shape}")
     if patches:
         edges = [net_denominator_bounds(edge_coefficients(nets, edge)[:, :, None, :], False) for edge in EDGES]
-        return np.stack([_weights_min_abs(nets[..., 3], _tensor_min_abs), *edges], axis=1)
+        return np.stack([_weights_min_abs(nets[..., 3], tensor_min_abs), *edges], axis=1)
     return _weights_min_abs(nets[..., 3], lambda w: bernstein_min_abs(w.reshape(-1)))
 
 
@@ -484,8 +465,9 @@ def _weights_min_abs(weights: np.ndarray, search) -> np.ndarray:
 def centred_level_nets(nets: np.ndarray, object_bounds, projection=None, viewport=None) -> tuple:
     """The level nets of nets with a weight ``<= 0``: ``(rows, denominators (N,), bounded (N,))``.
 
-    ``nets``: homogeneous ``(N, m + 1, n + 1, 4)``; ``object_bounds`` ``(N,)``
-    lower bounds of ``|w|`` on the domain (:func:`net_denominator_bounds`).
+    ``nets``: homogeneous ``(N, m + 1, n + 1, 4)`` (object space: any
+    ``(N, m + 1, n + 1, d + 1)``); ``object_bounds`` ``(N,)`` lower bounds of
+    ``|w|`` on the domain (:func:`net_denominator_bounds`).
     The rows are centred on ``C``, the midpoint of the first and last
     control points: ``(w (P - C), w)`` in object space, with
     ``object_bounds`` as denominators; with ``projection`` (``projection @
@@ -501,11 +483,11 @@ def centred_level_nets(nets: np.ndarray, object_bounds, projection=None, viewpor
     object_bounds = np.asarray(object_bounds, dtype=np.float64)
     bounded = object_bounds > 0.0
     ends = np.stack([nets[:, 0, 0], nets[:, -1, -1]], axis=1)
-    end_w = np.where(ends[..., 3:] != 0.0, ends[..., 3:], 1.0)
-    centre = 0.5 * (ends[:, 0, :3] / end_w[:, 0] + ends[:, 1, :3] / end_w[:, 1])
-    a = nets[..., :3] - nets[..., 3:] * centre[:, None, None]
+    end_w = np.where(ends[..., -1:] != 0.0, ends[..., -1:], 1.0)
+    centre = 0.5 * (ends[:, 0, :-1] / end_w[:, 0] + ends[:, 1, :-1] / end_w[:, 1])
+    a = nets[..., :-1] - nets[..., -1:] * centre[:, None, None]
     if projection is None:
-        return np.concatenate([a, nets[..., 3:]], axis=-1), np.where(bounded, object_bounds, 1.0), bounded
+        return np.concatenate([a, nets[..., -1:]], axis=-1), np.where(bounded, object_bounds, 1.0), bounded
     matrix, size = _projection(projection, viewport)
     centre_clip = np.concatenate([centre, np.ones((len(centre), 1))], axis=1) @ matrix.T
     centre_w = np.where(centre_clip[:, 3:] != 0.0, centre_clip[:, 3:], 1.0)

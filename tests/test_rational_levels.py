@@ -189,3 +189,50 @@ def test_a_patch_with_a_negative_weight_is_tessellated_at_its_bound_levels(ctx):
         curve = _surface(net, between.reshape(-1, 2)).reshape(chords.shape)
         error = np.linalg.norm(curve - chords, axis=-1).max()
         assert error <= tolerance * 1.01, f"edge {edge}: chord error {error:.3g} above {tolerance}"
+
+
+def test_the_three_pipelines_draw_the_same_patch_with_negative_weights(ctx):
+    """The net of the capture test as a scene's bezier_patch: the patch control stage's centred levels, the
+    compute pipeline's grid (geometry.PatchSet.segment_counts) and the cpu mesh agree to the golden tolerance."""
+    net = _patch_net().astype(np.float64)
+    weights = net[..., 3]
+    patch = {"type": "bezier_patch", "control_net": (net[..., :3] / weights[..., None]).tolist(),
+             "weights": weights.tolist(), "style": {"color": "gold"}}
+    scene = Scene.from_json({"camera": {"up": [0, 0, 1], "azimuth_deg": 30, "elevation_deg": 35}, "objects": [patch]},
+                            base_dir=GOLDEN_DIR)
+    images = {p: render(scene, 240, 200, samples=4, pipeline=p, ctx=ctx) for p in PIPELINES}
+    reference = images["cpu"].astype(int)
+    assert (np.abs(reference - reference[0, 0]).max(axis=-1) > 40).mean() > 0.1  # the patch is drawn
+    for other in ("tessellation", "compute"):
+        result = compare(images[other], images["cpu"])
+        assert result.ok, f"{other} vs cpu: {result}"
+
+
+def test_a_patch_takes_weights_whose_denominator_keeps_one_sign():
+    """Weights < 0 are accepted while w(u, v) stays away from 0 and refused, naming them, where it vanishes;
+    the bounding box still contains the surface (which leaves its net's hull), and the chordal-error
+    counts of geometry.tessellate keep the grid within the tolerance."""
+    from curvepatch.geometry.tessellate import chordal_error_bound, patch_segment_counts
+
+    net = _patch_net().astype(np.float64)
+    points, weights = net[..., :3] / net[..., 3:], net[..., 3]
+    patch = geometry.BezierPatch(points, weights)
+    vanishing = weights.copy()
+    vanishing[1, 1] = -5.0  # w(1/2, 1/2) = -1/2
+    with pytest.raises(geometry.GeometryError, match="^weights: the rational denominator"):
+        geometry.BezierPatch(points, vanishing)
+    grid = np.linspace(0.0, 1.0, 201)
+    surface = patch.grid(grid, grid).reshape(-1, 3)
+    lo, hi = patch.bounding_box()
+    assert np.all(surface >= lo - 1e-9) and np.all(surface <= hi + 1e-9)
+    assert np.any(surface.max(axis=0) > points.reshape(-1, 3).max(axis=0) + 0.1)  # outside the net's box
+    tolerance = 1e-3
+    nu, nv = patch_segment_counts(patch, tolerance)
+    assert chordal_error_bound(patch, nu, nv) <= tolerance
+    u, v = np.linspace(0.0, 1.0, nu + 1), np.linspace(0.0, 1.0, nv + 1)
+    corners = patch.grid(u, v)
+    s = np.linspace(0.0, 1.0, 9)
+    for i in range(0, nu, max(1, nu // 16)):  # the grid's u-lines against the surface between its vertices
+        between = patch.evaluate(np.full(nv * 8 + 1, u[i]), np.linspace(0.0, 1.0, nv * 8 + 1))
+        chords = corners[i, :-1, None] + (corners[i, 1:] - corners[i, :-1])[:, None] * s[None, :-1, None]
+        assert np.linalg.norm(between[:-1].reshape(nv, 8, 3) - chords, axis=-1).max() <= tolerance
