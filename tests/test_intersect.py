@@ -196,3 +196,27 @@ def test_every_sign_change_of_a_sampled_crossing_is_found(first_points, second_p
             if any(min(o[0]) - 0.01 <= s_here <= max(o[0]) + 0.01 for o in found.overlaps):
                 continue  # a crossing of the polylines inside a stretch the curves share
             assert len(found) and np.min(np.linalg.norm(found.points - point, axis=1)) < 0.05
+
+
+def _kinds_2d() -> dict[str, G.Curve]:
+    points = np.array([[0.0, 0.0], [1.0, 2.0], [2.0, -1.0], [3.0, 1.5], [4.0, 0.0], [3.0, -2.0]])
+    return {
+        "bspline": G.BSplineCurve(points, degree=3),
+        "nurbs": G.BSplineCurve(points, degree=2, weights=[1.0, 2.0, 0.5, 1.0, 3.0, 1.0]),
+        "catmull-rom": G.CatmullRomSpline(points),
+        "hermite-spline": G.HermiteSpline(points[:3], [[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], knots=[0.0, 2.0, 3.0]),
+        "kappa": G.KappaCurve(points),
+        "hermite": G.HermiteCurve([0.0, 0.0], [4.0, 0.0], [6.0, 9.0], [6.0, -9.0]),
+    }
+
+
+@pytest.mark.parametrize("name", sorted(_kinds_2d()))
+def test_every_kind_meets_a_circle_where_its_samples_cross_it(name):
+    """Parameters are in each curve's own domain, and the count is the sign changes of |C - c| - r."""
+    curve = _kinds_2d()[name]
+    ring = G.nurbs_circle([2.0, 0.25], 1.3)
+    found = curve.intersections(ring)
+    np.testing.assert_allclose(curve.evaluate(found.parameters[:, 0]), found.points, atol=1e-13)
+    np.testing.assert_allclose(ring.evaluate(found.parameters[:, 1]), found.points, atol=1e-9)
+    side = np.linalg.norm(curve.evaluate(np.linspace(*curve.domain, 20001)) - [2.0, 0.25], axis=1) - 1.3
+    assert len(found) == np.count_nonzero(np.sign(side[1:]) != np.sign(side[:-1]))
