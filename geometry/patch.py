@@ -131,7 +131,8 @@ class BezierPatch(TensorSurface):
 
     @classmethod
     def from_homogeneous(cls, homogeneous) -> "BezierPatch":
-        """Inverse of :meth:`homogeneous`: ``(m + 1, n + 1, d + 1)`` entries ``(w P, w)``, all ``w > 0``.
+        """Inverse of :meth:`homogeneous`: ``(m + 1, n + 1, d + 1)`` entries ``(w P, w)``, all ``w != 0``
+        (and a denominator that keeps away from 0, as the constructor checks).
 
         The patch is polynomial when every weight is exactly 1.
         """
@@ -139,9 +140,9 @@ class BezierPatch(TensorSurface):
         if h.shape[2] < 2:
             raise GeometryError(f"homogeneous: expected (m + 1, n + 1, d + 1) with d >= 1, got {h.shape}")
         w = h[..., -1]
-        if np.any(w <= 0):
-            bad = tuple(int(i) for i in np.argwhere(w <= 0)[0])
-            raise GeometryError(f"homogeneous: weight {float(w[bad])!r} at index {bad}; weights must be > 0")
+        if np.any(w == 0):
+            bad = tuple(int(i) for i in np.argwhere(w == 0)[0])
+            raise GeometryError(f"homogeneous: weight 0 at index {bad} (a point at infinity); weights must be != 0")
         points = project(h)
         return cls(points) if np.all(w == 1.0) else cls(points, w)
 
