@@ -90,6 +90,16 @@ def test_a_2d_figure_turns_in_its_plane():
     assert not left_out_of_turntable(scene)
 
 
+def test_an_explicit_pose_orbits_its_own_target():
+    scene = Scene.from_json({"camera": {"eye": [6, 2, 0], "target": [1, 0, 0]},
+                             "background": {"type": "transparent"},
+                             "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]})
+    images = render_turntable(scene, 4, 64, 48, samples=1, backend="egl")
+    drawn = [int((np.asarray(frame)[..., 3] > 0).sum()) for frame in images]
+    assert all(count > 50 for count in drawn)  # the sphere is drawn (within the clip planes) in every frame
+    assert max(drawn) > 1.3 * min(drawn)  # the orbit turns about [1, 0, 0], not the sphere: it nears and recedes
+
+
 def test_the_demo_turntable_leaves_out_its_planar_curves_and_labels():
     scene = _transparent("demo")
     left_out = left_out_of_turntable(scene)
