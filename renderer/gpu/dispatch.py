@@ -69,7 +69,9 @@ def check_written(out: np.ndarray, count: int, packed: PackedPrimitives | None =
     kernel's own NaN cannot be told from the poison)."""
     # A NaN anywhere makes the sum NaN, so a finite sum proves every output written without a
     # boolean array the size of the outputs; a non-finite sum (NaN, or overflow) takes the exact check.
-    if np.isfinite(out.sum()):
+    with np.errstate(over="ignore", invalid="ignore"):  # large finite outputs may overflow the sum
+        total = out.sum()
+    if np.isfinite(total):
         return
     unwritten = np.isnan(out.reshape(count, -1)).any(axis=1)
     if unwritten.any() and packed is not None and out.dtype == np.float32:

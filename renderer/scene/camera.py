@@ -290,14 +290,17 @@ class Camera:
         lo, hi = points.min(axis=0), points.max(axis=0)
         centre = 0.5 * (lo + hi)
         size = float(np.linalg.norm(hi - lo))
-        scale = max(size, 1e-6)
+        # The smallest view that float32 coordinates of this magnitude resolve (a single point, a
+        # curve whose points coincide): a few ulps across.
+        smallest = 1e-6 * max(1.0, float(np.max(np.abs(points))))
+        scale = max(size, smallest)
         axes = self.orientation
         if self.projection == "orthographic":
             local = (points - centre) @ axes
             x_lo, x_hi = local[:, 0].min(), local[:, 0].max()
             y_lo, y_hi = local[:, 1].min(), local[:, 1].max()
             centre = centre + axes[:, 0] * 0.5 * (x_lo + x_hi) + axes[:, 1] * 0.5 * (y_lo + y_hi)
-            height = max(y_hi - y_lo, (x_hi - x_lo) / aspect, 1e-6 * scale) / shrink
+            height = max(y_hi - y_lo, (x_hi - x_lo) / aspect, smallest) / shrink
             local = (points - centre) @ axes
             distance = float(local[:, 2].max()) + scale
             depths = distance - local[:, 2]
@@ -310,7 +313,7 @@ class Camera:
         def eye_distance(centre: np.ndarray) -> float:
             local = (points - centre) @ axes
             d = np.max(np.maximum(np.abs(local[:, 0]) / tan_x, np.abs(local[:, 1]) / tan_y) + local[:, 2])
-            return max(float(d), 1e-6 * scale)
+            return max(float(d), smallest)
 
         for _ in range(4):
             distance = eye_distance(centre)

@@ -125,7 +125,10 @@ class ObjectKind:
             if key in data:
                 params[key] = spec.read(data[key], fields.join(path, key), context)
         try:
-            return params, self.build(params, context)
+            # Overflow in a constructor's arithmetic shows as non-finite coordinates, which the scene
+            # refuses by name (SceneObject.sample_points); numpy's warnings would only add noise.
+            with np.errstate(over="ignore", invalid="ignore"):
+                return params, self.build(params, context)
         except (ValueError, OSError, ArithmeticError) as exc:  # builder and geometry errors name the key
             if isinstance(exc, SceneError) and str(exc).startswith((f"{path}:", f"{path}.", f"{path}[")):
                 raise

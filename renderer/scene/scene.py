@@ -65,6 +65,9 @@ MAX_OBJECTS = 10_000
 #: Largest magnitude of a world coordinate (an object's points after its transform): the GPU works in
 #: float32, whose squares and dot products of larger coordinates overflow.
 MAX_COORDINATE = 1e18
+#: Smallest non-zero extent (longest side of its box) of an object in the world: float32 squares of smaller
+#: differences underflow (a single point, extent 0, is drawn as a dot).
+MIN_EXTENT = 1e-18
 
 
 COMMON_KEYS = ("type", "name", "label", "style", "transform", "visible")
@@ -268,6 +271,10 @@ class SceneObject:
             reason = "are not finite" if not math.isfinite(largest) else f"reach {largest:.3g}"
             raise SceneError(f"{self.path}: its world coordinates (after the transform) {reason}, beyond the "
                              f"limit of {MAX_COORDINATE:g}; scale the scene down")
+        extent = float(np.max(points.max(axis=0) - points.min(axis=0))) if points.size else 0.0
+        if 0.0 < extent < MIN_EXTENT:  # the longest side of its box
+            raise SceneError(f"{self.path}: its world extent (after the transform) is {extent:.3g}, below the "
+                             f"limit of {MIN_EXTENT:g} that float32 resolves; scale the scene up")
         return points
 
     def _sample_points(self, count: int) -> np.ndarray:
