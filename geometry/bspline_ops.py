@@ -92,7 +92,7 @@ def piece_deviation_bound(original: np.ndarray, approximation: np.ndarray, ratio
 
     The hull bound of a piece exceeds its true deviation by ``O(h^2)`` in the
     piece width ``h``, so cutting makes the bound close to the true maximum
-    (a few percent at 16 parts) while staying a proof.
+    while staying a proof.
     """
     matrices = _subinterval_matrices(original.shape[1] - 1, BOUND_PARTS)
     cut_original = np.einsum("kij,sjd->skid", matrices, original)  # (s, parts, n + 1, D)
@@ -122,6 +122,7 @@ def clamp(knots: np.ndarray, p: int, coefficients: np.ndarray) -> tuple[np.ndarr
     knots, flat = _clamp_start(knots, p, coefficients.reshape(coefficients.shape[0], -1))
     reversed_knots, reversed_flat = _clamp_start(-knots[::-1], p, np.ascontiguousarray(flat[::-1]))
     result = np.ascontiguousarray(reversed_flat[::-1])
+    # Adding 0.0 turns the -0.0 that negating a zero knot gives back into 0.0.
     return -reversed_knots[::-1] + 0.0, result.reshape((result.shape[0],) + trailing)
 
 
@@ -170,6 +171,7 @@ def elevate(knots: np.ndarray, p: int, coefficients: np.ndarray, times: int) -> 
     spans = spans[new[spans] < new[spans + 1]]
     i = np.arange(n_new)
     inside = (spans[None, :] >= i[:, None]) & (spans[None, :] <= i[:, None] + q)
+    # A coefficient whose support holds no domain span is never used; it takes the nearest span's blossom.
     distance = np.abs(spans[None, :] - (i[:, None] + 0.5 * q)) + np.where(inside, 0.0, 1e9)
     chosen = spans[np.argmin(distance, axis=1)]
     middle = 0.5 * (new[chosen] + new[chosen + 1])
