@@ -11,6 +11,8 @@ GLSL as the loader's prelude.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 
 from curvepatch.geometry import GeometryError
@@ -45,7 +47,7 @@ def shares_parameters(layout) -> bool:
 def curve_list(curves) -> list:
     """``curves`` (any iterable of :class:`geometry.Curve`) as a list; anything else is a GeometryError
     naming its index."""
-    if isinstance(curves, (str, bytes)) or not hasattr(curves, "__iter__"):
+    if isinstance(curves, (str, bytes)) or not isinstance(curves, Iterable):
         raise GeometryError(f"curves: expected a sequence of curves (geometry.Curve), got {type(curves).__name__}")
     curves = list(curves)
     for k, curve in enumerate(curves):
