@@ -257,6 +257,8 @@ class BSplineCurve(Rational, Curve):
         removals' bounds. An elevated curve comes back as the original.
         ``tolerance`` (model units; None: no limit, knots removed only where
         exact to round-off): exceeded, a GeometryError naming ``tolerance``.
+        A NURBS curve whose reduced homogeneous points get weights <= 0 is a
+        GeometryError too.
         """
         times = as_int(times, "times", minimum=1)
         limit = None if tolerance is None else positive_scalar(tolerance, "tolerance")
@@ -276,6 +278,11 @@ class BSplineCurve(Rational, Curve):
                 for j in range(pieces.shape[0])
             ]
         )
+        if self.is_rational and np.any(reduced[..., -1] <= 0):
+            raise GeometryError(
+                f"reduce_degree: the degree-{target} least-squares fit of this NURBS curve's homogeneous points "
+                "has weights <= 0, which a NURBS curve cannot carry; reduce fewer times or split the curve first"
+            )
         back = reduced
         for _ in range(times):
             back = elevate_degree(back, axis=1)

@@ -181,6 +181,13 @@ def test_bspline_reduction_bound_holds_against_dense_samples(rational):
             assert error <= tolerance
 
 
+def test_a_nurbs_reduction_with_non_positive_weights_is_refused():
+    points = [[1.181, -0.236], [-1.247, -1.637], [0.738, 0.363], [-0.182, -1.561], [0.044, -0.011], [1.301, -0.267]]
+    curve = BSplineCurve(points, degree=3, weights=[2.377, 0.355, 0.938, 2.65, 1.245, 2.818])
+    with pytest.raises(GeometryError, match="^reduce_degree: .*weights <= 0"):
+        curve.reduce_degree()
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     seed=st.integers(0, 10_000),
