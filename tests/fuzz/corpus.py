@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 
 from curvepatch.geometry import tea_set_path
+from tests.test_reliability_limits import VISIBLE_REPRODUCERS
 
 
 def _scene(*objects, **top) -> str:
@@ -35,6 +36,8 @@ SCENES: dict[str, str] = {
     "closed B-spline with explicit knots": _scene({"type": "bspline", "closed": True, "degree": 3,
                                                    "control_points": [[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]],
                                                    "knots": [0, 0, 0, 0, 0.5, 1, 1, 1, 1]}),
+    # The limits' visible-scene reproducers (tests/test_reliability_limits.py): valid, extreme, drawn.
+    **{f"visible: {name}": _scene(obj) for name, obj in VISIBLE_REPRODUCERS.items()},
 }
 
 _TEXT = tea_set_path("teacup").read_text(encoding="ascii")
