@@ -149,7 +149,8 @@ def test_gif_has_a_palette_for_the_frames_and_error_diffusion(frames, tmp_path):
     images, durations, gif = _pillow_frames(path)
     assert gif.format == "GIF" and gif.info["loop"] == 0
     assert len(images) == 8 and images[0].shape == (97, 161, 4)
-    assert durations == [40] * 8  # GIF counts 1/100 s: 1000 / 24 ms rounds to 4 centiseconds
+    # GIF counts whole 1/100 s: 4 and 5 centiseconds in turn add up to 24 frames a second.
+    assert set(durations) == {40, 50} and abs(sum(durations) - 8 * 1000 / FPS) <= 5
     for decoded, frame in zip(images, frames):
         assert _blurred_difference(decoded, frame) < 1.0 / 255.0
         assert len(np.unique(decoded[..., :3].reshape(-1, 3), axis=0)) > 100  # more than a few bands

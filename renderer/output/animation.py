@@ -105,7 +105,9 @@ def _gif_palette(frames: list[np.ndarray], colors: int):
 def encode_gif(frames: list[np.ndarray], fps: float) -> bytes:
     """Frames ``(H, W, 3|4)`` uint8 as a looping GIF: one palette of :data:`GIF_COLORS` colours built for
     all the frames, Floyd-Steinberg error diffusion, and (when a frame has alpha) one transparent
-    index for the pixels under half coverage. GIF stores delays in 1/100 s."""
+    index for the pixels under half coverage. GIF stores delays in whole 1/100 s: frame ``i`` shows for
+    ``round((i + 1) 100 / fps) - round(i 100 / fps)`` of them, so the delays add up to the frame rate
+    (24 fps: 4 and 5 centiseconds in turn, 41.7 ms on average)."""
     from PIL import Image
 
     palette = _gif_palette(frames, GIF_COLORS)
@@ -122,8 +124,10 @@ def encode_gif(frames: list[np.ndarray], fps: float) -> bytes:
         images.append(image)
     buffer = io.BytesIO()
     options = {"transparency": GIF_COLORS, "disposal": 2} if transparent else {"disposal": 1}
+    ticks = [round(i * 100.0 / fps) for i in range(len(frames) + 1)]
+    durations = [10 * (b - a) for a, b in zip(ticks, ticks[1:])]
     images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:], optimize=False,
-                   duration=_frame_milliseconds(fps), loop=0, **options)
+                   duration=durations if len(durations) > 1 else durations[0], loop=0, **options)
     return buffer.getvalue()
 
 
