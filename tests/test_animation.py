@@ -143,6 +143,15 @@ def _pillow_frames(path: Path) -> tuple[list[np.ndarray], list[int], Image.Image
         return images, durations, image
 
 
+def _ffmpeg_frames(path: Path) -> tuple[dict, list[np.ndarray]]:
+    """What imageio-ffmpeg's own ffmpeg executable (not pillow, not the PyAV libraries) reads: its
+    metadata and the RGB frames."""
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    width, height = meta["size"]
+    return meta, [np.frombuffer(data, np.uint8).reshape(height, width, 3) for data in reader]
+
+
 def test_gif_has_a_palette_for_the_frames_and_error_diffusion(frames, tmp_path):
     path = tmp_path / "spin.gif"
     assert save_animation(frames, path, FPS) == [path]
@@ -151,6 +160,8 @@ def test_gif_has_a_palette_for_the_frames_and_error_diffusion(frames, tmp_path):
     assert len(images) == 8 and images[0].shape == (97, 161, 4)
     # GIF counts whole 1/100 s: 4 and 5 centiseconds in turn add up to 24 frames a second.
     assert set(durations) == {40, 50} and abs(sum(durations) - 8 * 1000 / FPS) <= 5
+    meta, decoded_by_ffmpeg = _ffmpeg_frames(path)
+    assert meta["size"] == (161, 97) and len(decoded_by_ffmpeg) == 8
     for decoded, frame in zip(images, frames):
         assert _blurred_difference(decoded, frame) < 1.0 / 255.0
         assert len(np.unique(decoded[..., :3].reshape(-1, 3), axis=0)) > 100  # more than a few bands
@@ -179,17 +190,17 @@ def test_webp_reads_back_with_its_frame_rate(frames, tmp_path):
     assert durations == [42] * 8  # milliseconds: 1000 / 24 rounded
     for decoded, frame in zip(images, frames):
         assert _blurred_difference(decoded, frame) < 2.0 / 255.0
+    meta, decoded_by_ffmpeg = _ffmpeg_frames(path)
+    assert meta["size"] == (161, 97) and len(decoded_by_ffmpeg) == 8
+    assert _blurred_difference(decoded_by_ffmpeg[5], frames[5]) < 2.0 / 255.0
 
 
 def test_mp4_is_h264_at_the_frame_rate_read_by_a_separate_ffmpeg(frames, tmp_path):
     path = tmp_path / "spin.mp4"
     save_animation(frames, path, FPS)
-    # imageio-ffmpeg runs its own ffmpeg executable (not the PyAV libraries that wrote the file).
-    reader = imageio_ffmpeg.read_frames(str(path))
-    meta = next(reader)
+    meta, decoded = _ffmpeg_frames(path)
     assert meta["codec"] == "h264" and meta["pix_fmt"].startswith("yuv420p")
     assert meta["fps"] == pytest.approx(FPS) and meta["size"] == (162, 98)  # odd sides padded to even
-    decoded = [np.frombuffer(data, np.uint8).reshape(98, 162, 3) for data in reader]
     assert len(decoded) == 8 and imageio_ffmpeg.count_frames_and_secs(str(path)) == (8, pytest.approx(8 / FPS, abs=0.01))
     for image, frame in zip(decoded, frames):
         assert _blurred_difference(image[:97, :161], frame) < 2.0 / 255.0
