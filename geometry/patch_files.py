@@ -20,6 +20,17 @@ from .validation import GeometryError
 _SEPARATORS = re.compile(r"\s*,\s*|\s+")
 
 
+def _quoted(text: str, limit: int = 40) -> str:
+    """``repr(text)``, cut to ``limit`` characters with its full length stated (messages stay one short line)."""
+    return repr(text) if len(text) <= limit else f"{text[:limit]!r}... ({len(text)} characters)"
+
+
+def _count_text(value: int) -> str:
+    """A count for a message: in full up to 20 digits, else its first digits and its length."""
+    digits = str(value)
+    return digits if len(digits) <= 20 else f"{digits[:20]}... ({len(digits)} digits)"
+
+
 def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
     """``(vertices (V, 3) float64, indices (P, 4, 4) zero-based int64)`` from the text of a patch file.
 
@@ -40,7 +51,7 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
         cursor += 1
         fields = _SEPARATORS.split(content)
         if "" in fields:
-            raise GeometryError(f"{source}:{number}: empty field in {content!r} (doubled or trailing separator)")
+            raise GeometryError(f"{source}:{number}: empty field in {_quoted(content)} (doubled or trailing separator)")
         return number, fields
 
     #: Larger indices cannot be any file's vertex (and overflow the int64 index table).
@@ -53,15 +64,15 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
         try:
             value = int(fields[0])
         except ValueError:
-            raise GeometryError(f"{source}:{number}: {what}: expected an integer, got {fields[0]!r}") from None
+            raise GeometryError(f"{source}:{number}: {what}: expected an integer, got {_quoted(fields[0])}") from None
         if value < 1:
-            raise GeometryError(f"{source}:{number}: {what}: must be >= 1, got {value}")
+            raise GeometryError(f"{source}:{number}: {what}: must be >= 1, got {_count_text(value)}")
         return value
 
     patch_count = count_line("the patch count")
     index_rows, index_lines = [], []
     for p in range(patch_count):
-        number, fields = next_line(f"patch line {p + 1} of {patch_count} (16 vertex indices)")
+        number, fields = next_line(f"patch line {p + 1} of {_count_text(patch_count)} (16 vertex indices)")
         if len(fields) != 16:
             raise GeometryError(
                 f"{source}:{number}: patch {p + 1}: expected 16 vertex indices, got {len(fields)} "
@@ -73,7 +84,7 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
                 row.append(int(field))
             except ValueError:
                 raise GeometryError(
-                    f"{source}:{number}: patch {p + 1}, field {k + 1}: expected an integer vertex index, got {field!r}"
+                    f"{source}:{number}: patch {p + 1}, field {k + 1}: expected an integer vertex index, got {_quoted(field)}"
                 ) from None
             if abs(row[-1]) > _MAX_INDEX:
                 raise GeometryError(f"{source}:{number}: patch {p + 1}, field {k + 1}: vertex index "
@@ -85,7 +96,7 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
     # the file's length ends as "unexpected end of file" instead of allocating the announced table.
     vertex_rows = []
     for k in range(vertex_count):
-        number, fields = next_line(f"vertex line {k + 1} of {vertex_count} (x, y, z)")
+        number, fields = next_line(f"vertex line {k + 1} of {_count_text(vertex_count)} (x, y, z)")
         if len(fields) != 3:
             raise GeometryError(f"{source}:{number}: vertex {k + 1}: expected 3 coordinates, got {len(fields)}")
         row = []
@@ -94,16 +105,16 @@ def parse_patch_text(text: str, source: str) -> tuple[np.ndarray, np.ndarray]:
                 value = float(field)
             except ValueError:
                 raise GeometryError(
-                    f"{source}:{number}: vertex {k + 1}, {'xyz'[c]}: expected a number, got {field!r}"
+                    f"{source}:{number}: vertex {k + 1}, {'xyz'[c]}: expected a number, got {_quoted(field)}"
                 ) from None
             if not np.isfinite(value):
-                raise GeometryError(f"{source}:{number}: vertex {k + 1}, {'xyz'[c]}: non-finite value {field!r}")
+                raise GeometryError(f"{source}:{number}: vertex {k + 1}, {'xyz'[c]}: non-finite value {_quoted(field)}")
             row.append(value)
         vertex_rows.append(row)
     if cursor < len(lines):
         number, content = lines[cursor]
         raise GeometryError(
-            f"{source}:{number}: unexpected content {content[:40]!r} after the last vertex "
+            f"{source}:{number}: unexpected content {_quoted(content)} after the last vertex "
             f"(the file announced {vertex_count} vertices)"
         )
     vertices = np.array(vertex_rows, dtype=np.float64).reshape(vertex_count, 3)

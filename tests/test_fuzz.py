@@ -73,6 +73,7 @@ def test_scene_reproducers(gl_context, case_dir, name, pipeline):
 def test_patch_file_reproducers(gl_context, case_dir, name):
     outcome = run_case("patches", PATCH_FILES[name], case_dir, "cpu", ctx=gl_context)
     assert outcome.kind == "error", outcome  # every one of them is a malformed file
+    assert len(outcome.detail) < 250, outcome.detail  # one short line: long input is quoted cut
 
 
 def test_a_reproducer_through_the_command_line(case_dir):

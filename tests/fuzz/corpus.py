@@ -58,6 +58,9 @@ PATCH_FILES: dict[str, str] = {
     "patch count 10^20": _with_line(0, str(10**20)),
     "patch index 10^30": _with_line(1, ",".join([str(10**30)] + _LINES[1].split(",")[1:])),
     "a 5000-digit vertex count": _with_line(_VERTEX_COUNT_LINE, "9" * 5000),
+    "a 4000-digit vertex count": _with_line(_VERTEX_COUNT_LINE, "1" * 4000),
+    "a negative 4000-digit patch count": _with_line(0, "-" + "9" * 4000),
+    "a 3000-character vertex field": _with_line(_VERTEX_COUNT_LINE + 1, "x" * 3000 + ",0,0"),
 }
 
 __all__ = ["SCENES", "PATCH_FILES"]
