@@ -167,7 +167,10 @@ def _scaled(value, factor: float):
     if isinstance(value, bool):
         return value
     if isinstance(value, (int, float)):
-        return value * factor
+        try:
+            return value * factor
+        except OverflowError:  # an integer beyond float64 (10**400) stays as it is
+            return value
     if isinstance(value, list):
         return [_scaled(v, factor) for v in value]
     if isinstance(value, dict):

@@ -62,6 +62,18 @@ def main(argv: list[str] | None = None) -> int:
                         suppress_health_check=list(HealthCheck), print_blob=False)
 
     round_number = 0
+
+    def write_summary() -> dict:
+        """The counts so far, also written to summary.json (after every round, so a stopped run keeps them)."""
+        totals = Counter()
+        for target_counts in counts.values():
+            totals.update(target_counts)
+        summary = {"minutes": round((time.monotonic() - start) / 60.0, 2), "seed": seed, "rounds": round_number,
+                   "cases": sum(totals.values()), "outcomes": dict(totals),
+                   "by_target": {target: dict(c) for target, c in sorted(counts.items())}, "findings": findings}
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+        return summary
+
     while time.monotonic() < deadline:
         round_seed = seed + round_number
         config = rounds(ROUND)
@@ -93,18 +105,17 @@ def main(argv: list[str] | None = None) -> int:
 
         targets = [scene_round, expression_round, patch_round] + ([cli_round] if round_number % 10 == 0 else [])
         for target in targets:
-            seed_round(round_seed)(target)()
+            try:
+                seed_round(round_seed)(target)()
+            except Exception as exc:  # noqa: BLE001 - a fault of the harness itself: counted, and the run goes on
+                counts.setdefault("harness", Counter())["harness error"] += 1
+                print(f"harness error in {target.__name__}: {type(exc).__name__}: {exc}", flush=True)
         round_number += 1
-        total = sum(sum(c.values()) for c in counts.values())
-        print(f"round {round_number}: {total} cases, {time.monotonic() - start:.0f} s", flush=True)
+        summary = write_summary()
+        print(f"round {round_number}: {summary['cases']} cases, {time.monotonic() - start:.0f} s", flush=True)
 
-    totals = Counter()
-    for target_counts in counts.values():
-        totals.update(target_counts)
-    summary = {"minutes": round((time.monotonic() - start) / 60.0, 2), "seed": seed, "rounds": round_number,
-               "cases": sum(totals.values()), "outcomes": dict(totals),
-               "by_target": {target: dict(c) for target, c in sorted(counts.items())}, "findings": findings}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    summary = write_summary()
+    totals = Counter(summary["outcomes"])
     work.rmdir()
     print(json.dumps({k: summary[k] for k in ("minutes", "seed", "rounds", "cases", "outcomes")}))
     print(f"findings and summary.json: {out}")
