@@ -28,6 +28,7 @@ the patch and keeping every candidate.
 
 from __future__ import annotations
 
+from math import comb
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -109,15 +110,9 @@ def projected_jet(homogeneous: np.ndarray, u: np.ndarray, order: int) -> list[np
     for k in range(order + 1):
         value = a[k].copy()
         for j in range(1, k + 1):
-            value -= _binomial(k, j) * w[j] * out[k - j]
+            value -= comb(k, j) * w[j] * out[k - j]
         out.append(value / w[0])
     return out
-
-
-def _binomial(n: int, k: int) -> float:
-    from math import comb
-
-    return float(comb(n, k))
 
 
 def _sign_changes(coefficients: np.ndarray) -> np.ndarray:

@@ -216,7 +216,7 @@ def _refine_tangential(ha: np.ndarray, hb: np.ndarray, s: np.ndarray, t: np.ndar
     return s, t
 
 
-def _overlaps(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float) -> list[tuple[int, int, float, float, float, float]]:
+def _overlaps(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float) -> list[tuple]:
     """Stretches where piece ``i`` of ``pa`` and piece ``j`` of ``pb`` coincide: ``(i, j, s0, s1, t0, t1)`` (local)."""
     found = []
     for i, j in pairs:
@@ -244,13 +244,10 @@ def _overlaps(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float) -> 
 
 
 def _piece(coefficients: np.ndarray):
+    """The :class:`BezierCurve` of homogeneous coefficients ``(n + 1, 3)``."""
     from .bezier import BezierCurve
 
     return BezierCurve.from_homogeneous(coefficients)
-
-
-def _split_halves(coefficients: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return split_polygons(coefficients, 0.5)
 
 
 def _intersect(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float, self_pairs: bool):
@@ -275,7 +272,8 @@ def _intersect(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float, se
             overlap_list += _overlaps(pa, pb, np.array(crowded), tolerance)
         for i, j, os0, os1, ot0, ot1 in overlap_list:
             tlo, thi = min(ot0, ot1), max(ot0, ot1)
-            inside = (ia == i) & (ib == j) & (s0 >= os0 - 1e-12) & (s1 <= os1 + 1e-12) & (t0 >= tlo - 1e-12) & (t1 <= thi + 1e-12)
+            inside = (ia == i) & (ib == j) & (s0 >= os0 - 1e-12) & (s1 <= os1 + 1e-12)
+            inside &= (t0 >= tlo - 1e-12) & (t1 <= thi + 1e-12)
             keep &= ~inside
         ia, ib, s0, s1, t0, t1, ca, cb = (x[keep] for x in (ia, ib, s0, s1, t0, t1, ca, cb))
         if not ia.size:
@@ -293,8 +291,8 @@ def _intersect(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float, se
         if not more.any():
             break
         ia, ib, s0, s1, t0, t1, ca, cb = (x[more] for x in (ia, ib, s0, s1, t0, t1, ca, cb))
-        al, ar = _split_halves(ca)
-        bl, br = _split_halves(cb)
+        al, ar = split_polygons(ca, 0.5)
+        bl, br = split_polygons(cb, 0.5)
         sm, tm = 0.5 * (s0 + s1), 0.5 * (t0 + t1)
         ca = np.concatenate([al, al, ar, ar])
         cb = np.concatenate([bl, br, bl, br])
@@ -465,7 +463,7 @@ def _turning_pieces(pieces: _Pieces) -> _Pieces:
             break
         rest = coefficients[~good]
         r = ranges[~good]
-        left, right = _split_halves(rest)
+        left, right = split_polygons(rest, 0.5)
         mid = 0.5 * (r[:, 0] + r[:, 1])
         coefficients = np.concatenate([left, right])
         ranges = np.concatenate([np.stack([r[:, 0], mid], -1), np.stack([mid, r[:, 1]], -1)])

@@ -81,7 +81,8 @@ def test_bezier_package_fixture(case):
     if case["type"] == "standard":
         d1 = first.derivative(found.parameters[:, 0])
         d2 = second.derivative(found.parameters[:, 1])
-        crossing = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) > 1e-3 * np.linalg.norm(d1, axis=1) * np.linalg.norm(d2, axis=1)
+        sine = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+        crossing = sine > 1e-3 * np.linalg.norm(d1, axis=1) * np.linalg.norm(d2, axis=1)
         assert not found.tangential[crossing].any()
 
 
