@@ -335,6 +335,17 @@ def _polish(h: np.ndarray, points: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.where(better, candidate, u)
 
 
+#: Most (query, piece) pairs one subdivision pass starts with (bounds memory; queries go in chunks).
+_MAX_PAIRS = 1 << 17
+
+
+def _chunked(project, pieces, points: np.ndarray):
+    """``project(pieces, chunk)`` over chunks of the queries: the concatenated ``(piece, parameters)``."""
+    size = max(1, _MAX_PAIRS // len(pieces))
+    results = [project(pieces, points[k : k + size])[:2] for k in range(0, points.shape[0], size)]
+    return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
+
+
 def project_to_curve(curve: "Curve", points) -> tuple[np.ndarray, np.ndarray]:
     """:meth:`Curve.project` for curves with an exact Bezier form (see the module docstring)."""
     query = as_query_points(points, curve.dimension)
@@ -348,7 +359,7 @@ def project_to_curve(curve: "Curve", points) -> tuple[np.ndarray, np.ndarray]:
         )
     if not flat.shape[0]:
         return np.zeros(query.shape[:-1]), np.zeros(query.shape[:-1])
-    piece, u, _ = project_to_pieces(pieces, flat)
+    piece, u = _chunked(project_to_pieces, pieces, flat)
     t = cuts[piece] + u * (cuts[piece + 1] - cuts[piece])
     t = np.clip(t, *curve.domain)
     distance = np.linalg.norm(curve.evaluate(t) - flat, axis=-1)
@@ -605,7 +616,7 @@ def project_to_surface(surface: "Surface", points) -> tuple[np.ndarray, np.ndarr
             f"to_bezier: {type(surface).__name__} gives {len(patches)} patches for a "
             f"{bu.size - 1} x {bv.size - 1} breakpoint grid; they must match row-major"
         )
-    patch, uv, _ = project_to_patches(patches, flat)
+    patch, uv = _chunked(project_to_patches, patches, flat)
     i, j = np.divmod(patch, bv.size - 1)
     u = bu[i] + uv[:, 0] * (bu[i + 1] - bu[i])
     v = bv[j] + uv[:, 1] * (bv[j + 1] - bv[j])
