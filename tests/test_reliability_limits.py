@@ -38,9 +38,13 @@ def scene_of(*objects, **top) -> Scene:
     return Scene.from_json({"objects": list(objects), **top})
 
 
+#: A solid background, so that any pixel of another colour is drawn geometry (a gradient is not).
+BACKGROUND = "#FFFFFF"
+
+
 def drawn_pixels(image: np.ndarray) -> int:
-    """Pixels that differ from the top-left corner (the background there)."""
-    return int(np.count_nonzero(np.any(image.astype(np.int16) != image[0, 0].astype(np.int16), axis=-1)))
+    """Pixels that are not the white :data:`BACKGROUND`."""
+    return int(np.count_nonzero(np.any(image[..., :3] != 255, axis=-1)))
 
 
 def refused(error, call, match: str):
@@ -197,7 +201,7 @@ def test_off_screen_objects_are_culled_and_the_visible_one_drawn(gl_context, pip
     far = {"transform": {"translate": [1e6, 0, 0]}}
     scene = scene_of({"type": "sphere"}, {"type": "sphere", **far},
                      {"type": "bezier", "control_points": [[0, 0], [1, 1], [2, 0]], **far},
-                     camera={"eye": [0, 0, 5], "target": [0, 0, 0]})
+                     camera={"eye": [0, 0, 5], "target": [0, 0, 0]}, background=BACKGROUND)
     start = time.perf_counter()
     image = render(scene, 64, 48, 1, pipeline, ctx=gl_context)
     assert time.perf_counter() - start < 30.0
@@ -220,7 +224,8 @@ def test_a_visible_valid_scene_is_never_background_only(gl_context, pipeline, na
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        image = render(scene_of(VISIBLE_REPRODUCERS[name]), 64, 48, 1, pipeline, ctx=gl_context)
+        image = render(scene_of(VISIBLE_REPRODUCERS[name], background=BACKGROUND), 64, 48, 1, pipeline,
+                       ctx=gl_context)
     assert drawn_pixels(image) > 0
 
 

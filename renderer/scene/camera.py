@@ -460,6 +460,9 @@ def _auto_clip(camera: Camera, points: np.ndarray, data: Mapping[str, Any]) -> C
         return camera
     depths = (camera.eye - points) @ camera.back
     size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
-    near = data.get("near", max(float(depths.min()) * 0.5, 1e-4 * size))
+    # Half the nearest depth in front of the eye: a floor relative to the scene's size would clip a
+    # near object when another lies far away.
+    ahead = depths[depths > 0]
+    near = data.get("near", float(ahead.min()) * 0.5 if ahead.size else 1e-4 * size)
     far = data.get("far", max(float(depths.max()) * 1.5, near * 2.0) + 1e-3 * size)
     return replace(camera, near=near, far=far)
