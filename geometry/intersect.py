@@ -243,6 +243,22 @@ def _overlaps(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float) -> 
     return found
 
 
+def _inside_overlaps(overlap_list, ia, ib, s0, s1, t0, t1) -> np.ndarray:
+    """``(N,)``: the sub-pair lies inside a found overlap of its pair of pieces."""
+    inside = np.zeros(ia.size, dtype=bool)
+    for i, j, os0, os1, ot0, ot1 in overlap_list:
+        tlo, thi = min(ot0, ot1), max(ot0, ot1)
+        here = (ia == i) & (ib == j) & (s0 >= os0 - 1e-12) & (s1 <= os1 + 1e-12)
+        inside |= here & (t0 >= tlo - 1e-12) & (t1 <= thi + 1e-12)
+    return inside
+
+
+def _chords(coefficients: np.ndarray) -> np.ndarray:
+    """End points ``(N, 2, 2)`` of homogeneous pieces ``(N, n + 1, 3)``."""
+    return np.stack([coefficients[:, 0, :-1] / coefficients[:, 0, -1:],
+                     coefficients[:, -1, :-1] / coefficients[:, -1, -1:]], axis=1)
+
+
 def _piece(coefficients: np.ndarray):
     """The :class:`BezierCurve` of homogeneous coefficients ``(n + 1, 3)``."""
     from .bezier import BezierCurve
@@ -270,18 +286,30 @@ def _intersect(pa: _Pieces, pb: _Pieces, pairs: np.ndarray, tolerance: float, se
         if crowded:
             checked.update(crowded)
             overlap_list += _overlaps(pa, pb, np.array(crowded), tolerance)
-        for i, j, os0, os1, ot0, ot1 in overlap_list:
-            tlo, thi = min(ot0, ot1), max(ot0, ot1)
-            inside = (ia == i) & (ib == j) & (s0 >= os0 - 1e-12) & (s1 <= os1 + 1e-12)
-            inside &= (t0 >= tlo - 1e-12) & (t1 <= thi + 1e-12)
-            keep &= ~inside
+        keep &= ~_inside_overlaps(overlap_list, ia, ib, s0, s1, t0, t1)
         ia, ib, s0, s1, t0, t1, ca, cb = (x[keep] for x in (ia, ib, s0, s1, t0, t1, ca, cb))
         if not ia.size:
             break
         done = (_flat(ca, tolerance) & _flat(cb, tolerance)) | (depth == _MAX_DEPTH)
+        # Flat halves with parallel chords may be one stretch of both curves (collinear segments).
+        fresh = {(int(i), int(j)) for i, j in zip(ia[done], ib[done])} - checked
+        if fresh:
+            chord_a, chord_b = _chords(ca[done]), _chords(cb[done])
+            da, db = chord_a[:, 1] - chord_a[:, 0], chord_b[:, 1] - chord_b[:, 0]
+            sine = np.abs(da[:, 0] * db[:, 1] - da[:, 1] * db[:, 0])
+            parallel = sine <= 1e-9 * np.linalg.norm(da, axis=1) * np.linalg.norm(db, axis=1)
+            fresh &= {(int(i), int(j)) for i, j in zip(ia[done][parallel], ib[done][parallel])}
+        if fresh:
+            checked.update(fresh)
+            added = _overlaps(pa, pb, np.array(sorted(fresh)), tolerance)
+            if added:
+                overlap_list += added
+                outside = ~_inside_overlaps(added, ia, ib, s0, s1, t0, t1)
+                ia, ib, s0, s1, t0, t1, ca, cb, done = (
+                    x[outside] for x in (ia, ib, s0, s1, t0, t1, ca, cb, done)
+                )
         if done.any():
-            chord_a = np.stack([ca[done, 0, :-1] / ca[done, 0, -1:], ca[done, -1, :-1] / ca[done, -1, -1:]], axis=1)
-            chord_b = np.stack([cb[done, 0, :-1] / cb[done, 0, -1:], cb[done, -1, :-1] / cb[done, -1, -1:]], axis=1)
+            chord_a, chord_b = _chords(ca[done]), _chords(cb[done])
             ls, lt = _chord_closest(chord_a, chord_b)
             starts_i.append(ia[done])
             starts_j.append(ib[done])

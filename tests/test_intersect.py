@@ -221,3 +221,14 @@ def test_every_kind_meets_a_circle_where_its_samples_cross_it(name):
     np.testing.assert_allclose(ring.evaluate(found.parameters[:, 1]), found.points, atol=1e-9)
     side = np.linalg.norm(curve.evaluate(np.linspace(*curve.domain, 20001)) - [2.0, 0.25], axis=1) - 1.3
     assert len(found) == np.count_nonzero(np.sign(side[1:]) != np.sign(side[:-1]))
+
+
+def test_collinear_segments_overlap_and_crossing_segments_do_not():
+    diagonal = G.BezierCurve([[0.0, 0.0], [1.0, 1.0]])
+    longer = G.BezierCurve([[-1.0, -1.0], [3.0, 3.0]])
+    found = diagonal.intersections(longer)
+    assert len(found) == 0
+    np.testing.assert_allclose(found.overlaps, [[[0.0, 1.0], [0.25, 0.5]]], atol=1e-12)
+    found = diagonal.intersections(G.BezierCurve([[0.0, 1.0], [1.0, 0.0]]))
+    assert found.overlaps.shape == (0, 2, 2)
+    np.testing.assert_allclose(found.parameters, [[0.5, 0.5]], atol=1e-15)
