@@ -22,7 +22,7 @@ import numpy as np
 
 from ._rational import Rational, surface_derivatives
 from .surface import Surface
-from .validation import GeometryError, as_float_array, as_int, as_parameter, require_finite
+from .validation import MAX_POINTS, GeometryError, as_float_array, as_int, as_parameter, require_finite
 
 #: ``|Su x Sv| <= DEGENERATE * (|Su|^2 + |Sv|^2)`` marks a point without a numerically usable tangent plane.
 DEGENERATE = 1e-12
@@ -61,11 +61,21 @@ def surface_parameters(u, v, domain_u: tuple[float, float], domain_v: tuple[floa
 def sample_axis(count, name: str, domain: tuple[float, float]) -> np.ndarray:
     """Grid parameters: ``count`` (an int >= 2: uniform samples, ends included) or a 1-D parameter array."""
     if isinstance(count, (int, np.integer)) and not isinstance(count, bool):
-        return np.linspace(domain[0], domain[1], as_int(count, name, minimum=2))
+        return np.linspace(domain[0], domain[1], as_int(count, name, minimum=2, maximum=MAX_POINTS))
     values = as_parameter(count, domain, name)
     if values.ndim != 1 or values.size < 1:
         raise GeometryError(f"{name}: expected a sample count >= 2 or a 1-D array of parameters")
     return values
+
+
+def grid_axes(nu, nv, domain_u: tuple[float, float], domain_v: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """The parameters of a tensor grid (:func:`sample_axis` along u and v), at most
+    :data:`~geometry.validation.MAX_POINTS` points in all."""
+    us, vs = sample_axis(nu, "nu", domain_u), sample_axis(nv, "nv", domain_v)
+    if us.size * vs.size > MAX_POINTS:
+        raise GeometryError(f"nu, nv: a {us.size} x {vs.size} grid exceeds the limit of {MAX_POINTS} points; "
+                            "ask for fewer samples")
+    return us, vs
 
 
 def _line_taylor(table: np.ndarray, a: np.ndarray, b: np.ndarray, du: int, dv: int, order: int) -> np.ndarray:
@@ -245,9 +255,7 @@ class TensorSurface(Rational, Surface):
         Polynomial surfaces cost two matrix products (as :meth:`_grid_table`,
         without the table); rational ones add the projection.
         """
-        domain_u, domain_v = self.domain
-        us = sample_axis(nu, "nu", domain_u)
-        vs = sample_axis(nv, "nv", domain_v)
+        us, vs = grid_axes(nu, nv, *self.domain)
         if self.is_rational:
             return self._grid_table(us, vs, 0, 0)[0, 0]
         (bu,), (bv,) = self._basis_matrices(us, vs, 0, 0)
@@ -286,9 +294,7 @@ class TensorSurface(Rational, Surface):
     def grid_with_normals(self, nu, nv) -> tuple[np.ndarray, np.ndarray]:
         """Points and unit normals on a tensor grid: two ``(nu, nv, 3)`` arrays (see :meth:`grid`, :meth:`normal`)."""
         self._require_3d("grid_with_normals")
-        domain_u, domain_v = self.domain
-        us = sample_axis(nu, "nu", domain_u)
-        vs = sample_axis(nv, "nv", domain_v)
+        us, vs = grid_axes(nu, nv, *self.domain)
         table = self._grid_table(us, vs, 1, 1)
         uu, vv = np.meshgrid(us, vs, indexing="ij")
         normals = self._unit_normals(

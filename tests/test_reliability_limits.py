@@ -100,6 +100,15 @@ def test_sample_and_mesh_sizes_are_limited_before_allocating():
     patch = geometry.BezierPatch([[[0, 0, 0], [1, 0, 0]], [[0, 1, 0], [1, 1, 1]]])
     refused(GeometryError, lambda: patch.tessellate(10**6, 10**6), "mesh vertices exceed the limit")
     assert patch.tessellate(4, 4).positions.shape == (25, 3)
+    refused(GeometryError, lambda: patch.grid(10**5, 10**5), "grid exceeds the limit")
+    refused(GeometryError, lambda: patch.grid_with_normals(10**12, 3), f"nu: must be <= {MAX_POINTS}")
+    assert patch.grid(3, 4).shape == (3, 4, 3)
+
+
+def test_adding_beyond_the_object_limit_is_refused():
+    scene = scene_of(CIRCLE)
+    scene.objects = scene.objects * MAX_OBJECTS
+    refused(SceneError, lambda: scene.add(CIRCLE), f"at most {MAX_OBJECTS} objects")
 
 
 def test_planned_counts_are_capped_crack_free():
