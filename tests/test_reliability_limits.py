@@ -336,6 +336,13 @@ def test_render_errors_name_the_file_and_the_object(gl_context, tmp_path):
             rf"{path}: objects\[1\]: pieces\[0\]: degree {MAX_CURVE_DEGREE + 1}")
 
 
+def test_camera_errors_name_the_file(tmp_path):
+    path = tmp_path / "cam.json"
+    path.write_text(json.dumps({"objects": [CIRCLE], "camera": {"eye": [0, 0, 1], "up": [0, 0, 1]}}))
+    scene = Scene.load(path)
+    refused(SceneError, lambda: scene.resolve_camera(64, 48), rf"{re.escape(str(path))}: camera\.up: is parallel")
+
+
 def test_no_display_names_the_backends_tried(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env["CURVEPATCH_BACKEND"] = "window"

@@ -670,8 +670,13 @@ class Scene:
         return pts.min(axis=0), pts.max(axis=0)
 
     def resolve_camera(self, width: int, height: int):
-        """The concrete :class:`Camera` for an image of ``width`` x ``height``."""
-        return self.camera.resolve(self.sample_points(), width / height, self.is_2d)
+        """The concrete :class:`Camera` for an image of ``width`` x ``height``; a SceneError starts with the
+        scene file when there is one."""
+        points = self.sample_points()
+        try:
+            return self.camera.resolve(points, width / height, self.is_2d)
+        except SceneError as exc:
+            raise SceneError(f"{self.source}: {exc}" if self.source is not None else str(exc)) from None
 
     # -- JSON ---------------------------------------------------------------------------------
     @classmethod
