@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from tests.fuzz import (Outcome, parametric_objects, patch_texts, pipelines, run_case, run_cli_case, scenes)
 from tests.fuzz.corpus import PATCH_FILES, SCENES
 
-#: Generated cases per in-process target in CI (the three together take about a minute on two cores).
+#: Generated cases per in-process target in CI (docs/reliability.md gives the time they take).
 CI_EXAMPLES = 40
 
 _SETTINGS = dict(deadline=None, database=None, derandomize=True,

@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 
 from tests.fuzz import FAILURES, parametric_objects, patch_texts, pipelines, run_case, run_cli_case, scenes
 
-#: Examples per target per round (a round of the four in-process targets takes about a minute here).
+#: Examples per in-process target per round (the time limit is checked between rounds and cases).
 ROUND = 60
 #: Examples of the command line per CLI round (each starts a process).
 CLI_ROUND = 4
