@@ -323,6 +323,11 @@ def test_gpu_evaluator_input_errors(gl_context):
     error = refused(GeometryError, lambda: evaluator.patch_normals([overflowing], [0.5], [0.5]),
                     "the input overflows float32 arithmetic")
     assert "driver" not in str(error)
+    # Positions of a curve near float32's maximum stay finite (convex combinations); its derivatives do not.
+    steep = geometry.BezierCurve([[0.0, 0.0], [3e38, 3e38], [-3e38, 3e38], [3e38, 0.0]])
+    assert np.all(np.isfinite(evaluator.evaluate_curves([steep], np.linspace(0, 1, 5))))
+    refused(GeometryError, lambda: evaluator.curve_derivatives([steep], np.linspace(0, 1, 5), order=1),
+            "results are not finite: the input overflows float32")
 
 
 def test_render_errors_name_the_file_and_the_object(gl_context, tmp_path):

@@ -64,7 +64,7 @@ FLOAT32_SAFE_MAGNITUDE = 1e18
 def check_written(out: np.ndarray, count: int, packed: PackedPrimitives | None = None) -> None:
     """Raise if any of the ``count`` samples of ``out`` (``(count, ...)``) still holds the NaN poison.
 
-    With ``packed`` (the dispatch's input), NaN outputs from control points beyond
+    With ``packed`` (the dispatch's input), non-finite outputs (NaN or inf) from control points beyond
     :data:`FLOAT32_SAFE_MAGNITUDE` in float32 are a GeometryError saying the input overflows (a
     kernel's own NaN cannot be told from the poison)."""
     # A NaN anywhere makes the sum NaN, so a finite sum proves every output written without a
@@ -73,14 +73,16 @@ def check_written(out: np.ndarray, count: int, packed: PackedPrimitives | None =
         total = out.sum()
     if np.isfinite(total):
         return
-    unwritten = np.isnan(out.reshape(count, -1)).any(axis=1)
-    if unwritten.any() and packed is not None and out.dtype == np.float32:
+    rows = out.reshape(count, -1)
+    if packed is not None and out.dtype == np.float32:
         largest = float(np.max(np.abs(packed.control_points), initial=0.0))
-        if largest > FLOAT32_SAFE_MAGNITUDE:
+        overflowed = ~np.isfinite(rows).all(axis=1)
+        if largest > FLOAT32_SAFE_MAGNITUDE and overflowed.any():
             raise GeometryError(
-                f"control points: {int(unwritten.sum())} of {count} results are NaN: the input overflows float32 "
-                f"arithmetic (coordinates reach {largest:.3g}, above {FLOAT32_SAFE_MAGNITUDE:g}); scale it down "
-                "or use precision='float64'")
+                f"control points: {int(overflowed.sum())} of {count} results are not finite: the input overflows "
+                f"float32 arithmetic (coordinates reach {largest:.3g}, above {FLOAT32_SAFE_MAGNITUDE:g}); scale it "
+                "down or use precision='float64'")
+    unwritten = np.isnan(rows).any(axis=1)
     if unwritten.any():
         raise RuntimeError(
             f"GPU kernel left {int(unwritten.sum())} of {count} outputs unwritten (first: sample "
