@@ -36,7 +36,8 @@ from curvepatch.renderer.pipelines.surface_curvature import curvature_reference
 from curvepatch.renderer.scene.camera import Camera
 from curvepatch.renderer.scene import legend
 from curvepatch.renderer.scene.captions import Caption, boxes_overlap, caption_points, place
-from curvepatch.renderer.scene.overlays import LineSet, Overlays, curve_overlays, surface_overlays, to_3d
+from curvepatch.renderer.scene.overlays import (LineSet, Overlays, curve_overlays, overlay_revision,
+                                                 surface_overlays, to_3d)
 from curvepatch.renderer.scene.styles import LineStyle
 
 PREMULTIPLIED = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
@@ -50,7 +51,7 @@ class _Item:
     """One scene object's GPU state."""
 
     obj: object
-    revision: int = -1
+    revision: int | tuple = -1  # overlays.overlay_revision of what was last built
     curves: CurveDrawable | None = None
     surface: SurfaceDrawable | None = None
     overlays: Overlays | None = None
@@ -134,7 +135,7 @@ class SceneRenderer:
             elif index >= len(self._items):
                 self._items.append(_Item(obj))
             item = self._items[index]
-            if item.revision != obj.revision:
+            if item.revision != overlay_revision(obj, self.scene):
                 with blame(obj, self.scene.source):
                     self._rebuild(item)
 
@@ -147,7 +148,7 @@ class SceneRenderer:
                 item.curves = self.pipeline.curves(obj)
             else:
                 item.curves.update(obj)
-            item.overlays = curve_overlays(obj)
+            item.overlays = curve_overlays(obj, self.scene)
             item.extent = np.concatenate([to_3d(c.sample(256)) for c in obj.curves()]) if self.scene.is_2d \
                 else None
         else:
@@ -172,7 +173,7 @@ class SceneRenderer:
         overlay_points = [p for line_set, _, _ in item.overlay_lines for p in line_set.polylines] + \
             [point_set.points for point_set, _ in item.overlay_points]
         item.box = None if obj.label is not None else object_box(obj, overlay_points)
-        item.revision = obj.revision
+        item.revision = overlay_revision(obj, self.scene)
 
     def drawables(self) -> list:
         """The curve and surface drawables of every synced object, in scene order (objects without one skip)."""

@@ -1,5 +1,5 @@
 """CPU-built overlay geometry: control polygons and nets, control points, de Casteljau
-construction lines, curvature combs.
+construction lines, curvature combs, tangent arrows, curve-curve intersection markers.
 
 Everything here is the same for every pipeline (it is teaching/inspection
 geometry, not the rendered curve itself), returned as polylines ``(N, 3)``
@@ -15,6 +15,7 @@ import numpy as np
 
 from curvepatch.geometry import de_casteljau_pyramid
 
+from curvepatch.renderer.scene.fields import SceneError
 from curvepatch.renderer.scene.styles import CombStyle, LineStyle, PointStyle, TangentStyle
 
 
@@ -165,8 +166,73 @@ def tangent_arrows(curves, style: TangentStyle) -> list[np.ndarray]:
     return arrows
 
 
-def curve_overlays(obj) -> Overlays:
-    """Overlays of a curve object per its :class:`~renderer.scene.styles.CurveStyle`."""
+def intersection_group(scene) -> list:
+    """The visible curve objects of ``scene`` whose style sets ``intersections``, in scene order."""
+    return [o for o in scene.visible_objects() if o.is_curve and o.style.intersections is not None]
+
+
+def overlay_revision(obj, scene):
+    """What ``obj``'s overlays depend on: its own revision, and for a member of the intersection group
+    the identities and revisions of the whole group (editing one member moves the others' markers)."""
+    if scene is None or not obj.is_curve or obj.style.intersections is None:
+        return obj.revision
+    return obj.revision, tuple((id(o), o.revision) for o in intersection_group(scene))
+
+
+def _at_end(t: np.ndarray, curve) -> np.ndarray:
+    lo, hi = curve.domain
+    return np.abs(t - np.where(np.abs(t - lo) < np.abs(t - hi), lo, hi)) <= 1e-9 * max(hi - lo, 1.0)
+
+
+def _crossing_points(found, curve, other=None) -> list[np.ndarray]:
+    """The points of a :class:`geometry.intersect.CurveIntersections` on ``curve`` (its first curve),
+    overlapping stretches by their two ends. With ``other`` (a piece of the same object), hits at an
+    end of both pieces are where the pieces join, not crossings, and are left out."""
+    points = np.asarray(found.points, dtype=np.float64).reshape(-1, 2)
+    if other is not None and len(found):
+        t = np.asarray(found.parameters, dtype=np.float64)
+        points = points[~(_at_end(t[:, 0], curve) & _at_end(t[:, 1], other))]
+    points = [points]
+    if len(found.overlaps):
+        ends = np.asarray(found.overlaps, dtype=np.float64)[:, 0, :].reshape(-1)
+        points.append(np.asarray(curve.evaluate(ends), dtype=np.float64).reshape(-1, 2))
+    return points
+
+
+def intersection_points(obj, others=()) -> np.ndarray:
+    """Markers ``(K, 3)`` (object coordinates, z = 0) where the 2D curve object ``obj`` crosses itself
+    (each of its curves, and its curves pairwise away from their joins) and where it crosses each
+    object of ``others``.
+
+    Computed on the CPU with :meth:`Curve.self_intersections` and :meth:`Curve.intersections`.
+    Raises SceneError when ``obj`` or one of ``others`` is not 2D, or when the two objects have
+    different transforms (the crossings are found in the shared object coordinates).
+    """
+    if obj.dimension != 2:
+        raise SceneError(f"{obj.path}.style.intersections: intersection markers are for 2D curves, this "
+                         f"object is {obj.dimension}D; remove the key")
+    for other in others:
+        if other.dimension != 2:
+            raise SceneError(f"{other.path}.style.intersections: intersection markers are for 2D curves, "
+                             f"this object is {other.dimension}D; remove the key")
+        if other.transform != obj.transform:
+            raise SceneError(f"{obj.path}.style.intersections: {other.path} is in the same intersection group "
+                             "with a different transform; give the group one transform (or none)")
+    curves = obj.curves()
+    points: list[np.ndarray] = [np.zeros((0, 2))]
+    for i, curve in enumerate(curves):
+        points.extend(_crossing_points(curve.self_intersections(), curve))
+        for later in curves[i + 1:]:
+            points.extend(_crossing_points(curve.intersections(later), curve, later))
+        for other in others:
+            for theirs in other.curves():
+                points.extend(_crossing_points(curve.intersections(theirs), curve))
+    return to_3d(np.concatenate(points))
+
+
+def curve_overlays(obj, scene=None) -> Overlays:
+    """Overlays of a curve object per its :class:`~renderer.scene.styles.CurveStyle`; ``scene`` (when
+    given) supplies the other members of the intersection group (:func:`intersection_group`)."""
     style = obj.style
     out = Overlays()
     polygon = control_polygon(obj) if (style.control_polygon or style.control_points) else None
@@ -189,6 +255,11 @@ def curve_overlays(obj) -> Overlays:
         out.points.append(PointSet(PointStyle(style.color, size=9.0), points[-1:]))
     if style.control_points is not None and polygon is not None:
         out.points.append(PointSet(style.control_points, polygon))
+    if style.intersections is not None:
+        others = [o for o in intersection_group(scene) if o is not obj] if scene is not None else []
+        crossings = intersection_points(obj, others)
+        if crossings.shape[0]:
+            out.points.append(PointSet(style.intersections, crossings))
     return out
 
 

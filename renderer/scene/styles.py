@@ -234,6 +234,8 @@ class CurveStyle:
     caps). ``shading="hair"`` lights 3D strands with the Kajiya-Kay model
     from their tangent; ``"flat"`` is the plain colour (2D figures).
     ``color_variation`` in [0, 1] jitters the lightness per strand.
+    ``intersections`` marks where the (2D) curve crosses itself and every other
+    curve object of the scene whose style also sets it (the group).
     """
 
     color: Color
@@ -246,9 +248,10 @@ class CurveStyle:
     construction: ConstructionStyle | None = None
     curvature_comb: CombStyle | None = None
     tangents: TangentStyle | None = None
+    intersections: PointStyle | None = None
 
     KEYS = ("color", "width", "opacity", "shading", "color_variation", "control_polygon", "control_points",
-            "construction", "curvature_comb", "tangents")
+            "construction", "curvature_comb", "tangents", "intersections")
 
     @classmethod
     def from_json(cls, value: Any, path: str, auto_color: Color, shading: str = "flat", width: float = 3.0,
@@ -262,6 +265,7 @@ class CurveStyle:
         construction = parse_color("slate", path)
         comb = mix(color, (1, 1, 1, 1), 0.35)
         tangents = parse_color("crimson", path)
+        crossings = PointStyle(color=parse_color("crimson", path), size=9.0)
         readers = {
             "width": _width,
             "opacity": _fraction,
@@ -272,6 +276,7 @@ class CurveStyle:
             "construction": lambda v, p: ConstructionStyle.from_json(v, p, construction),
             "curvature_comb": lambda v, p: CombStyle.from_json(v, p, comb),
             "tangents": lambda v, p: TangentStyle.from_json(v, p, tangents),
+            "intersections": lambda v, p: PointStyle.from_json(v, p, crossings),
         }
         base = cls(color=color, width=width, shading=shading, color_variation=color_variation)
         return replace(base, **_present(data, path, readers))
