@@ -411,7 +411,8 @@ def _top_keys(text: str) -> set[str]:
 
 def run_cli_case(text: str, directory: Path, pipeline: str = "tessellation") -> Outcome:
     """``curvepatch render case.json -o out.png`` at the tiny size in a fresh process: exit 0 with a PNG,
-    or exit 2 with one ``error:`` line and no traceback; no file but the input and output left."""
+    or exit 2 with one ``error:`` line (plus, for an expression, the excerpt and its caret) and no
+    traceback or warning ("warning" otherwise); no file but the input and output left."""
     source = directory / "case.json"
     source.write_text(text, encoding="utf-8", errors="surrogatepass")
     width, height, samples = TINY
@@ -426,9 +427,11 @@ def run_cli_case(text: str, directory: Path, pipeline: str = "tessellation") -> 
         if "Traceback" in err or result.returncode not in (0, 2):
             outcome = Outcome("traceback", f"exit {result.returncode}: {err.splitlines()[-1] if err else ''}"[:300])
         elif result.returncode == 2:
+            # One error line; an expression error adds the expression and a caret under the column (3 lines).
             lines = err.splitlines()
-            one_line = len(lines) == 1 and lines[0].startswith("curvepatch render: error: ")
-            outcome = Outcome("error" if one_line else "warning", err[:300])
+            clean = (lines[0].startswith("curvepatch render: error: ") and len(lines) <= 3
+                     and not any("Warning" in line for line in lines))
+            outcome = Outcome("error" if clean else "warning", err[:300])
         elif not (directory / "out.png").is_file():
             outcome = Outcome("traceback", "exit 0 without an output file")
         else:

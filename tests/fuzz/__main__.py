@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
 
     def record(target: str, outcome, text: str) -> None:
         counts.setdefault(target, Counter())[outcome.kind] += 1
-        if outcome.failed or outcome.kind == "blank":
+        if outcome.failed or outcome.kind in ("blank", "warning"):
             digest = hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:12]
             name = f"{outcome.kind}-{target}-{digest}.txt"
             (out / name).write_text(text, encoding="utf-8", errors="surrogatepass")
