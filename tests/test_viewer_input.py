@@ -96,7 +96,7 @@ def test_only_the_step_keys_repeat():
 
 def test_every_command_of_the_tables_has_a_handler_in_the_window():
     assert {binding.command for binding in KEYS} == set(Viewer.COMMANDS)
-    assert {binding.command for binding in MOUSE} == {"grab", "pan", "zoom", "add_point"}
+    assert {binding.command for binding in MOUSE} == {"grab", "pan", "zoom", "add_point", "pick_curve"}
 
 
 def test_a_key_bound_twice_is_refused():

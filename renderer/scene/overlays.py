@@ -144,26 +144,43 @@ def tangent_arrows(curves, style: TangentStyle) -> list[np.ndarray]:
     speeds = np.linalg.norm(np.concatenate([s[1] for s in samples]), axis=1)
     median = float(np.median(speeds[speeds > 0])) if np.any(speeds > 0) else 0.0
     scale = style.scale if style.scale is not None else (0.12 * size / median if median > 0 else 0.0)
-    arrows = []
+    return [line for base, d1 in samples for p, d in zip(base, d1) for line in arrow(p, scale * d)]
+
+
+def arrow(base: np.ndarray, shaft: np.ndarray) -> list[np.ndarray]:
+    """An arrow ``base -> base + shaft`` (both ``(3,)``) with a two-stroke head (25 degrees, 22 % of the
+    shaft): two polylines, or none for a zero shaft. The head opens in the plane of the shaft and +z (or +x)."""
+    length = float(np.linalg.norm(shaft))
+    if length == 0.0:
+        return []
     angle = np.radians(25.0)
-    for base, d1 in samples:
-        for p, d in zip(base, d1):
-            shaft = scale * d
-            length = float(np.linalg.norm(shaft))
-            if length == 0.0:
-                continue
-            tip = p + shaft
-            direction = shaft / length
-            side = np.cross(direction, [0.0, 0.0, 1.0])
-            if np.linalg.norm(side) < 1e-9:
-                side = np.cross(direction, [1.0, 0.0, 0.0])
-            side /= np.linalg.norm(side)
-            head = 0.22 * length
-            back = -direction * np.cos(angle) * head
-            arrows.append(np.stack([p, tip]))
-            arrows.append(np.stack([tip + back + side * np.sin(angle) * head, tip,
-                                    tip + back - side * np.sin(angle) * head]))
-    return arrows
+    tip = base + shaft
+    direction = shaft / length
+    side = np.cross(direction, [0.0, 0.0, 1.0])
+    if np.linalg.norm(side) < 1e-9:
+        side = np.cross(direction, [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    head = 0.22 * length
+    back = -direction * np.cos(angle) * head
+    return [np.stack([base, tip]),
+            np.stack([tip + back + side * np.sin(angle) * head, tip, tip + back - side * np.sin(angle) * head])]
+
+
+def pick_marker(obj, marker) -> tuple[PointSet, LineSet] | None:
+    """The dot at ``C(t)`` and the arrow along ``C'(t)`` (12 % of the object's size long) of a
+    :class:`~renderer.scene.styles.PickMarker` on ``obj``; None when an edit left fewer curves."""
+    curves = obj.curves()
+    if marker.curve >= len(curves):
+        return None
+    curve = curves[marker.curve]
+    t = np.clip(np.array([marker.t]), *curve.domain)
+    samples = np.concatenate([to_3d(c.sample(64)) for c in curves])
+    size = float(np.linalg.norm(samples.max(axis=0) - samples.min(axis=0))) or 1.0
+    point, tangent = to_3d(curve.evaluate(t))[0], to_3d(curve.derivative(t, 1))[0]
+    speed = float(np.linalg.norm(tangent))
+    shaft = 0.12 * size * tangent / speed if speed > 0 else np.zeros(3)
+    return (PointSet(PointStyle(marker.color, size=11.0), point[None]),
+            LineSet(LineStyle(marker.color, 2.5, 1.0), arrow(point, shaft)))
 
 
 def intersection_group(scene) -> list:
@@ -260,6 +277,10 @@ def curve_overlays(obj, scene=None) -> Overlays:
         crossings = intersection_points(obj, others)
         if crossings.shape[0]:
             out.points.append(PointSet(style.intersections, crossings))
+    marker = pick_marker(obj, style.pick) if style.pick is not None else None
+    if marker is not None:
+        out.above.append(marker[1])
+        out.points.append(marker[0])
     return out
 
 

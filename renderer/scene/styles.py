@@ -227,6 +227,21 @@ CURVE_SHADINGS = ("flat", "hair")
 
 
 @dataclass(frozen=True)
+class PickMarker:
+    """A picked parameter of a curve object, drawn as a dot at ``C(t)`` and an arrow along ``C'(t)``.
+
+    ``curve``: the index into the object's curves; ``t``: the parameter on
+    it (clamped to its domain when an edit has changed the domain). The
+    viewer sets it (its closest-point pick); it is display state, not a
+    scene-file key.
+    """
+
+    curve: int
+    t: float
+    color: Color = (0.86, 0.08, 0.24, 1.0)
+
+
+@dataclass(frozen=True)
 class CurveStyle:
     """How a curve (or a family of strands) is drawn.
 
@@ -249,6 +264,7 @@ class CurveStyle:
     curvature_comb: CombStyle | None = None
     tangents: TangentStyle | None = None
     intersections: PointStyle | None = None
+    pick: PickMarker | None = None  # the viewer's pick (not in KEYS: display state, never read from a file)
 
     KEYS = ("color", "width", "opacity", "shading", "color_variation", "control_polygon", "control_points",
             "construction", "curvature_comb", "tangents", "intersections")

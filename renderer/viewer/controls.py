@@ -130,13 +130,15 @@ class KeyMap:
 @dataclass(frozen=True)
 class MouseBinding:
     """Mouse ``buttons`` (GLFW button codes; none: the scroll wheel) that start the gesture ``command``;
-    ``shift``: only with Shift held (it then takes precedence over the binding without)."""
+    ``shift`` / ``control``: only with Shift / Ctrl (or Cmd) held (it then takes precedence over the
+    binding without)."""
 
     label: str
     help: str
     command: str
     buttons: tuple[int, ...] = ()
     shift: bool = False
+    control: bool = False
 
 
 #: The viewer's mouse gestures, in the order of the help. "grab" picks a shown control point under the
@@ -148,6 +150,8 @@ MOUSE = (
     MouseBinding("scroll", "zoom toward the cursor", "zoom"),
     MouseBinding("shift+click", "add a control point to the nearest shown curve", "add_point",
                  (glfw.MOUSE_BUTTON_LEFT,), shift=True),
+    MouseBinding("ctrl+click", "pick the nearest curve point: mark it and its tangent, t in the title "
+                 "(away from curves: clear)", "pick_curve", (glfw.MOUSE_BUTTON_LEFT,), control=True),
 )
 
 
@@ -159,9 +163,10 @@ class MouseMap:
 
     def command(self, button: int, mods: int) -> str | None:
         """The gesture a press of ``button`` with modifier bits ``mods`` starts, None for an unbound button."""
-        shift = bool(mods & glfw.MOD_SHIFT)
-        candidates = [b for b in self.bindings if button in b.buttons and (shift or not b.shift)]
-        candidates.sort(key=lambda b: not b.shift)  # a Shift binding first
+        shift, control = bool(mods & glfw.MOD_SHIFT), bool(mods & CONTROL_MODS)
+        candidates = [b for b in self.bindings
+                      if button in b.buttons and (shift or not b.shift) and (control or not b.control)]
+        candidates.sort(key=lambda b: -(b.shift + b.control))  # the binding needing the most modifiers first
         return candidates[0].command if candidates else None
 
 

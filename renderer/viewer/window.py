@@ -47,6 +47,7 @@ from curvepatch.renderer.viewer.animator import PRESET_VIEWS, CameraAnimator, pr
 from curvepatch.renderer.viewer.arcball import Orbit
 from curvepatch.renderer.viewer.controls import HELP, CameraDrag, Command, KeyMap, MouseMap
 from curvepatch.renderer.viewer.editing import EditError, Editor
+from curvepatch.renderer.viewer.picking import CurvePick, pick_curve, show_pick
 from curvepatch.renderer.viewer.quality import MOTION_SAMPLES, MotionQuality, motion_tolerance
 from curvepatch.renderer.viewer.watcher import FileWatcher
 
@@ -54,6 +55,8 @@ from curvepatch.renderer.viewer.watcher import FileWatcher
 ZOOM_STEP = 0.85
 #: Control points within this many window units of the cursor can be grabbed.
 PICK_RADIUS = 10.0
+#: Curve points within this many window units of the cursor can be picked (ctrl+click).
+CURVE_PICK_RADIUS = 20.0
 #: Seconds between window-title refreshes.
 TITLE_INTERVAL = 0.25
 #: Frames averaged for the title's fps.
@@ -129,6 +132,7 @@ class Viewer:
         self._last_title = -math.inf
         self._screenshots = 0
         self._last_edit_error: str | None = None
+        self.picked: CurvePick | None = None  # the last ctrl+click pick on a curve
 
     # -- window ------------------------------------------------------------------------------------
     def _open_window(self, width: int, height: int, vsync: bool) -> None:
@@ -259,6 +263,7 @@ class Viewer:
         self._replace_renderer(scene, self.pipeline)
         self.scene = scene
         self.editor = Editor(scene)
+        self.picked = None
         self._point_drag = self._drag_pending = False
         self._camera_drag = None
 
@@ -343,6 +348,8 @@ class Viewer:
                 self._add_point()
             elif gesture == "grab":
                 self._grab()
+            elif gesture == "pick_curve":
+                self.pick()
             elif gesture == "pan":
                 self._camera_drag = CameraDrag("pan", self.cursor_pixel, self.orbit)
         elif action == glfw.RELEASE and button == self._button:
@@ -364,6 +371,23 @@ class Viewer:
         self._last_edit_error = None
         obj = self.scene.objects[ref.object_index]
         self.say(f"selected point {ref.index} of {obj.path} ({obj.kind})")
+
+    def pick(self) -> CurvePick | None:
+        """Ctrl+click: mark the curve point nearest the cursor on screen (within :data:`CURVE_PICK_RADIUS`)
+        and its tangent (:mod:`renderer.viewer.picking`); away from every curve, clear the mark."""
+        self.picked = pick_curve(self.scene, self.camera(), self.framebuffer_size, *self.cursor_pixel,
+                                 CURVE_PICK_RADIUS * max(self.pixel_ratio))
+        show_pick(self.scene, self.picked)
+        self.say(self._pick_text() if self.picked is not None else "pick: no curve near the cursor")
+        self._last_title = -math.inf  # the title shows the pick from the next frame
+        self.dirty = True
+        return self.picked
+
+    def _pick_text(self) -> str:
+        pick = self.picked
+        obj = self.scene.objects[pick.object_index]
+        where = f" curve {pick.curve_index}" if len(obj.curves()) > 1 else ""
+        return f"picked {obj.path}{where} ({obj.kind}) t = {pick.t:.6g}"
 
     def on_scroll(self, dx: float, dy: float) -> None:
         """Scroll ``dy`` steps (positive: away from the user) zooms toward the cursor by :data:`ZOOM_STEP` each."""
@@ -574,8 +598,9 @@ class Viewer:
             coarser = "" if settings.uniform_level_in_use is not None else \
                 f"{motion_tolerance(settings.tolerance_px):g} px, "
             moving = f" ({coarser}{MOTION_SAMPLES} sample while moving)"
+        picked = f" — {self._pick_text()}" if self.picked is not None else ""
         return (f"curvepatch view — {self.name} — {self.fps:.1f} fps ({self.frame_seconds * 1e3:.1f} ms/frame) — "
-                f"{counts} — {self.pipeline} — {settings.describe_tessellation()}{moving}")
+                f"{counts} — {self.pipeline} — {settings.describe_tessellation()}{moving}{picked}")
 
     def last_frame(self) -> np.ndarray:
         """The pixels of the last frame drawn, as shown (a motion frame while the view moved),
