@@ -346,10 +346,9 @@ def _chunked(project, pieces, points: np.ndarray):
     return np.concatenate([r[0] for r in results]), np.concatenate([r[1] for r in results])
 
 
-def project_to_curve(curve: "Curve", points) -> tuple[np.ndarray, np.ndarray]:
-    """:meth:`Curve.project` for curves with an exact Bezier form (see the module docstring)."""
-    query = as_query_points(points, curve.dimension)
-    flat = query.reshape(-1, curve.dimension)
+def bezier_pieces_and_breakpoints(curve: "Curve") -> tuple[list, np.ndarray]:
+    """A curve's exact Bezier pieces and its breakpoints ``(len(pieces) + 1,)``: piece ``i`` is the curve on
+    ``[breakpoints[i], breakpoints[i + 1]]``, its own parameter mapped affinely onto ``[0, 1]``."""
     pieces = curve.to_bezier()
     cuts = np.asarray(curve.breakpoints(), dtype=np.float64)
     if cuts.size != len(pieces) + 1:
@@ -357,6 +356,14 @@ def project_to_curve(curve: "Curve", points) -> tuple[np.ndarray, np.ndarray]:
             f"to_bezier: {type(curve).__name__} gives {len(pieces)} pieces but {cuts.size} breakpoints; "
             "a kind's pieces must map affinely onto the intervals of breakpoints()"
         )
+    return pieces, cuts
+
+
+def project_to_curve(curve: "Curve", points) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`Curve.project` for curves with an exact Bezier form (see the module docstring)."""
+    query = as_query_points(points, curve.dimension)
+    flat = query.reshape(-1, curve.dimension)
+    pieces, cuts = bezier_pieces_and_breakpoints(curve)
     if not flat.shape[0]:
         return np.zeros(query.shape[:-1]), np.zeros(query.shape[:-1])
     piece, u = _chunked(project_to_pieces, pieces, flat)

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .bernstein import split_polygons
-from .closest import homogeneous_stack, project_to_pieces, projected_jet
+from .closest import bezier_pieces_and_breakpoints, homogeneous_stack, project_to_pieces, projected_jet
 from .validation import GeometryError, positive_scalar
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -93,13 +93,7 @@ def _check_curve(curve, name: str) -> None:
 
 
 def _curve_pieces(curve: "Curve") -> _Pieces:
-    pieces = curve.to_bezier()
-    cuts = np.asarray(curve.breakpoints(), dtype=np.float64)
-    if cuts.size != len(pieces) + 1:
-        raise GeometryError(
-            f"to_bezier: {type(curve).__name__} gives {len(pieces)} pieces but {cuts.size} breakpoints; "
-            "a kind's pieces must map affinely onto the intervals of breakpoints()"
-        )
+    pieces, cuts = bezier_pieces_and_breakpoints(curve)
     return _Pieces(homogeneous_stack(pieces), np.stack([cuts[:-1], cuts[1:]], axis=-1))
 
 
