@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from curvepatch.geometry import BezierCurve, DomainError, GeometryError, KappaCurve
+from curvepatch.geometry import BezierCurve, ConvergenceWarning, DomainError, GeometryError, KappaCurve
 from curvepatch.geometry.kappa import (
     _Problem,
     _solve_block_tridiagonal,
@@ -241,7 +241,8 @@ def test_iteration_cap_returns_best_finite_solution():
     radii = rng.uniform(0.3, 1.0, 14)
     star = np.c_[radii * np.cos(angles), radii * np.sin(angles)]
     for max_iterations in (1, 2, 5):
-        curve = KappaCurve(star, closed=True, max_iterations=max_iterations)
+        with pytest.warns(ConvergenceWarning, match="stopped unconverged"):
+            curve = KappaCurve(star, closed=True, max_iterations=max_iterations)
         assert not curve.converged
         assert curve.iterations <= max_iterations
         assert np.isfinite(curve.final_step) and curve.final_step > curve.tolerance
@@ -249,7 +250,8 @@ def test_iteration_cap_returns_best_finite_solution():
         at_t = np.array([segment.evaluate(t) for segment, t in zip(curve.segments, curve.t)])
         np.testing.assert_allclose(at_t, star, atol=1e-13)
         assert np.all((curve.lambdas > 0) & (curve.lambdas < 1))
-    capped = KappaCurve(HAND_CLOSED, closed=True, max_iterations=1)
+    with pytest.warns(ConvergenceWarning):
+        capped = KappaCurve(HAND_CLOSED, closed=True, max_iterations=1)
     assert not capped.converged and capped.iterations == 1
     assert KappaCurve(HAND_CLOSED, closed=True, tolerance=1e-3).iterations < KappaCurve(HAND_CLOSED, closed=True).iterations
 
@@ -448,6 +450,7 @@ def test_tridiagonal_solvers_match_dense(n):
         np.testing.assert_allclose(solved.reshape(-1), np.linalg.solve(dense, vector.reshape(-1)), atol=1e-12)
 
 
+@pytest.mark.filterwarnings("ignore::curvepatch.geometry.ConvergenceWarning")  # 3 iterations, on purpose
 @pytest.mark.parametrize("closed", [True, False])
 def test_newton_jacobian_matches_finite_differences(closed):
     rng = np.random.default_rng(21)
