@@ -121,6 +121,21 @@ def test_planned_counts_are_capped_crack_free():
     np.testing.assert_array_equal(capped_counts(small), small)
 
 
+def test_an_image_too_big_for_memory_is_refused_before_drawing(gl_context):
+    import resource
+
+    from curvepatch.renderer.output.offscreen import MAX_IN_MEMORY_PIXELS, render
+
+    scene = scene_of(CIRCLE, background=BACKGROUND)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    refused(SceneError, lambda: render(scene, 32768, 32768, 1, ctx=gl_context),
+            r"width x height: 32768 x 32768 = 1,073,741,824 px exceeds .*render_png")
+    # Nothing of the 4 GiB image was allocated (ru_maxrss is in KiB on Linux).
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 512 * 1024
+    side = int(np.sqrt(MAX_IN_MEMORY_PIXELS))
+    assert render(scene, side, 1, 1, ctx=gl_context).shape == (1, side, 4)  # within the limit: drawn
+
+
 def test_the_cpu_pipeline_has_the_gpu_degree_limit(gl_context):
     from curvepatch.renderer import render
 

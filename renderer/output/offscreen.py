@@ -76,6 +76,10 @@ def _resolve_options(scene, width, height, samples, pipeline) -> tuple[int, int,
     return width, height, samples, pipeline
 
 
+#: Pixels of an image returned whole (1 GiB as RGBA8); larger renders go to a file band by band (:func:`render_png`).
+MAX_IN_MEMORY_PIXELS = 1 << 28
+
+
 class RenderTarget:
     """What :class:`~renderer.pipelines.SceneRenderer` draws into: an RGBA8 colour + depth framebuffer
     :attr:`fbo` of ``size`` pixels with ``samples`` MSAA samples, and (when ``samples > 1``) its
@@ -177,7 +181,14 @@ class OffscreenRenderer:
     def render(self, camera=None, progress=None) -> Image:
         """One image ``(H, W, 4)`` uint8, top row first (an :class:`~renderer.output.display.Image`: a numpy
         array that displays in Jupyter); straight alpha when the background is transparent. ``progress``:
-        as in :meth:`bands`."""
+        as in :meth:`bands`. Refused above :data:`MAX_IN_MEMORY_PIXELS`, before anything is drawn."""
+        if self.width * self.height > MAX_IN_MEMORY_PIXELS:
+            raise SceneError(
+                f"width x height: {self.width} x {self.height} = {self.width * self.height:,} px exceeds the "
+                f"{MAX_IN_MEMORY_PIXELS:,} px ({4 * MAX_IN_MEMORY_PIXELS >> 30} GiB RGBA) of an image returned "
+                "in memory; render it to a file instead (render_png, or curvepatch render -o), which streams "
+                "it band by band"
+            )
         image = np.empty((self.height, self.width, 4), dtype=np.uint8)
         row = 0
         for band in self.bands(camera, progress):
@@ -243,4 +254,5 @@ def render(scene, width=None, height=None, samples=None, pipeline=None, backend=
 
 
 __all__ = ["render", "render_with_info", "render_png", "OffscreenRenderer", "RenderInfo", "RenderTarget", "MAX_IMAGE_SIDE",
+           "MAX_IN_MEMORY_PIXELS",
            "get_context"]
