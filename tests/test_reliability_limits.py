@@ -136,6 +136,35 @@ def test_an_image_too_big_for_memory_is_refused_before_drawing(gl_context):
     assert render(scene, side, 1, 1, ctx=gl_context).shape == (1, side, 4)  # within the limit: drawn
 
 
+def test_tessellation_subdivisions_are_capped_like_the_planned_pipelines():
+    from curvepatch.geometry.tessellate import MAX_SEGMENTS
+    from curvepatch.renderer.pipelines.planning import capped_subdivisions
+
+    assert capped_subdivisions(3, 10, 32, patches=False) == 3  # within every limit: unchanged
+    assert capped_subdivisions(10**9, 1, 32, patches=False) * 32 <= MAX_SEGMENTS  # one piece: the edge clip
+    many = capped_subdivisions(10**9, 100_000, 32, patches=False)
+    assert many >= 1 and 100_000 * (many * 32 + 1) <= MAX_PLANNED_VERTICES
+    s = capped_subdivisions(10**9, 1024, 32, patches=True)
+    assert s >= 1 and 1024 * (s * 32 + 1) ** 2 <= MAX_PLANNED_VERTICES
+    assert capped_subdivisions(10**9, 10**8, 32, patches=True) == 1  # never below one sub-domain
+
+
+def test_an_extreme_weight_ratio_draws_in_every_pipeline_without_hanging(gl_context):
+    """The fuzzer's hang: weights [1, 2e8, 1] bound the level at billions of segments; the tessellation
+    pipeline instanced that many sub-domains (minutes, gigabytes) where compute and cpu clip."""
+    from curvepatch.renderer import render
+
+    scene = scene_of({"type": "bezier", "control_points": [[0, 0], [1, 1], [2, 0]], "weights": [1, 2e8, 1]},
+                     background=BACKGROUND)
+    start = time.perf_counter()
+    images = {pipeline: np.asarray(render(scene, 64, 48, 1, pipeline, ctx=gl_context)) for pipeline in PIPELINES}
+    assert time.perf_counter() - start < 30.0
+    for pipeline, image in images.items():
+        assert drawn_pixels(image) > 20, pipeline
+    difference = np.abs(images["tessellation"].astype(int) - images["compute"].astype(int)).max(axis=-1)
+    assert np.mean(difference > 48) < 0.02
+
+
 def test_the_cpu_pipeline_has_the_gpu_degree_limit(gl_context):
     from curvepatch.renderer import render
 

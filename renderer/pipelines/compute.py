@@ -35,12 +35,11 @@ from curvepatch.renderer.pipelines.batches import LineBatch, MeshBatch
 from curvepatch.renderer.pipelines.control_buffers import LEVELS_SCREEN, GpuPrimitives, parametric_source
 from curvepatch.renderer.pipelines.drawables import CurveDrawable, Pipeline, SurfaceDrawable
 from curvepatch.renderer.pipelines.frame import FrameState
+from curvepatch.geometry.tessellate import MAX_SEGMENTS
 from curvepatch.renderer.pipelines.planning import Density, PlannedDrawable
 
 #: Work-group size of the mesh and count kernels (``lib/mesh.glsl``, ``compute/curve_counts.comp``).
 WORK_GROUP = 64
-#: Segments per curve piece / patch edge never exceed this (a safety bound on buffer sizes).
-MAX_SEGMENTS = 4096
 BINDING_OUTPUT = shaders.binding("OUTPUT")
 BINDING_MESH_INDICES = shaders.binding("MESH_INDICES")
 BINDING_MESH_PLAN = shaders.binding("MESH_PLAN")

@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from curvepatch.geometry.tessellate import MAX_SEGMENTS
 from curvepatch.renderer.pipelines.frame import FrameState
 
 #: An adaptive build for tolerance ``tau`` (object units) is reused while the wanted tolerance stays in
@@ -159,6 +160,19 @@ class Density:
         if self.level is not None:
             return capped_counts(patch_set.segment_counts(self.level, self.level))
         return capped_counts(patch_set.segment_counts(tolerance=self.tolerance))
+
+
+def capped_subdivisions(subdivisions: int, primitives: int, cap: int, patches: bool,
+                        limit: int = MAX_PLANNED_VERTICES) -> int:
+    """Sub-domains per direction ``S`` of a tessellation-pipeline draw of ``primitives`` curve pieces or
+    patches at levels up to ``cap``, lowered until the draw makes at most ``limit`` vertices
+    (``(S cap + 1)`` per piece, ``(S cap + 1)^2`` per patch) and no piece or edge more than
+    :data:`geometry.tessellate.MAX_SEGMENTS` segments, the compute pipeline's clip. Beyond these the draw
+    gets fewer segments than the tolerance asks, as :func:`capped_counts` gives the planned pipelines; the
+    same ``S`` for every primitive keeps shared edges equal."""
+    per_primitive = max(1, limit // max(1, primitives))
+    vertices_per_direction = math.isqrt(per_primitive) if patches else per_primitive
+    return max(1, min(subdivisions, (vertices_per_direction - 1) // cap, MAX_SEGMENTS // cap))
 
 
 class PlannedDrawable:

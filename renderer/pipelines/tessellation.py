@@ -34,6 +34,7 @@ from curvepatch.renderer.gpu.levels import subdivisions_for
 from curvepatch.renderer.gpu.uniforms import set_uniforms
 from curvepatch.renderer.pipelines.drawables import CurveDrawable, Pipeline, SurfaceDrawable
 from curvepatch.renderer.pipelines.frame import FrameState
+from curvepatch.renderer.pipelines.planning import capped_subdivisions
 from curvepatch.renderer.pipelines.control_buffers import LEVELS_UNIFORM, LEVELS_SCREEN, GpuPrimitives, parametric_source
 
 
@@ -48,8 +49,9 @@ class TessellationPipeline(Pipeline):
     def screen_levels(self, primitives: GpuPrimitives, frame: FrameState, obj, tolerance_px: float) -> dict:
         """Control-stage uniforms for levels from the pixel tolerance, split so that the densest of
         ``primitives`` stays within the cap (:meth:`GpuPrimitives.screen_subdivisions`)."""
-        subdivisions = primitives.screen_subdivisions(frame.model_view_projection(obj), frame.viewport,
-                                                      tolerance_px, self.cap)
+        subdivisions = capped_subdivisions(
+            primitives.screen_subdivisions(frame.model_view_projection(obj), frame.viewport, tolerance_px, self.cap),
+            primitives.count, self.cap, primitives.is_patches)
         return {"u_level_mode": LEVELS_SCREEN, "u_max_level": float(self.cap), "u_subdivisions": subdivisions,
                 "u_tolerance_px": tolerance_px}
 
@@ -117,7 +119,9 @@ class TessCurves(CurveDrawable):
         elif self.parametric is not None:
             # No control points to bound in the control stage: a uniform count planned here.
             count = self.parametric.segment_bound(frame.object_tolerance(self.obj, self.world_points))
-            levels = pipeline.uniform_levels(subdivisions_for(count, pipeline.cap), count)
+            subdivisions = capped_subdivisions(subdivisions_for(count, pipeline.cap), 1, pipeline.cap, False)
+            count = min(count, subdivisions * pipeline.cap)
+            levels = pipeline.uniform_levels(subdivisions, count)
         else:
             levels = pipeline.screen_levels(self.primitives, frame, self.obj, frame.tolerance_px_for(self.obj))
         set_uniforms(self.program, {**uniforms, **levels, "u_piece_count": self.primitives.count})
