@@ -37,6 +37,8 @@ _SAME_CURVE = 1e-12
 #: Values of the ``orient`` argument: ``"outward"`` (orient every connected piece outward) or ``None`` (as given).
 ORIENTATIONS = ("outward", None)
 #: Segments per patch direction of the coarse mesh whose signed volume picks each piece's outward side.
+#: Largest control point coordinate :meth:`PatchSet.oriented` measures: normals and volumes multiply three.
+_ORIENT_MAX_COORDINATE = 1e100
 _ORIENT_SEGMENTS = 6
 
 
@@ -181,6 +183,13 @@ class PatchSet(Surfaces):
         """
         if self._patches[0].dimension != 3:
             raise GeometryError(f"oriented: needs 3D patches, these have dimension {self._patches[0].dimension}")
+        largest = max(float(np.abs(patch.control_net).max()) for patch in self._patches)
+        if largest > _ORIENT_MAX_COORDINATE:
+            raise GeometryError(
+                f"orient: a control point coordinate of {largest:.3g} is beyond the {_ORIENT_MAX_COORDINATE:g} that "
+                "orienting by volume allows (its cross products overflow float64); scale the model down, or load "
+                "it with orient=None to keep the file's patch order"
+            )
         flips, components = orientation_flips(len(self), self.shared_edges())
         consistent = self._reversed_u(flips)
         counts = np.full((len(self), 2), _ORIENT_SEGMENTS, dtype=np.int64)

@@ -408,3 +408,11 @@ def test_no_display_names_the_backends_tried(tmp_path):
 def test_the_domain_error_is_a_geometry_error():
     # One error path: DomainError is caught by whoever catches GeometryError.
     assert issubclass(DomainError, GeometryError) and issubclass(SceneError, ValueError)
+
+
+def test_orienting_a_patch_file_near_float64s_range_is_a_clear_error_without_warnings(tmp_path):
+    rows = "\n".join(f"{k % 4},{k // 4},1e308" for k in range(16))
+    path = tmp_path / "huge.txt"
+    path.write_text("1\n" + ",".join(str(k) for k in range(1, 17)) + f"\n16\n{rows}\n")
+    refused(GeometryError, lambda: geometry.PatchSet.load(path), r"orient: .*1e\+308.*orient=None")
+    assert len(geometry.PatchSet.load(path, orient=None)) == 1
