@@ -186,9 +186,8 @@ class PatchSet(Surfaces):
         largest = max(float(np.abs(patch.control_net).max()) for patch in self._patches)
         if largest > _ORIENT_MAX_COORDINATE:
             raise GeometryError(
-                f"orient: a control point coordinate of {largest:.3g} is beyond the {_ORIENT_MAX_COORDINATE:g} that "
-                "orienting by volume allows (its cross products overflow float64); scale the model down, or load "
-                "it with orient=None to keep the file's patch order"
+                f"orient: coordinate {largest:.3g} exceeds {_ORIENT_MAX_COORDINATE:g} (volumes overflow float64); "
+                "scale the model down, or load with orient=None"
             )
         flips, components = orientation_flips(len(self), self.shared_edges())
         consistent = self._reversed_u(flips)
