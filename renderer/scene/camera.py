@@ -257,12 +257,14 @@ class Camera:
 
     def project(self, points, width: int, height: int) -> np.ndarray:
         """World points ``(N, 3)`` -> pixel coordinates ``(N, 2)`` (origin top-left, y down) and
-        camera-space depth; returns ``(N, 3)``: ``x_px, y_px, depth``."""
+        camera-space depth; returns ``(N, 3)``: ``x_px, y_px, depth``. A point in the eye's plane (perspective
+        ``w = 0``) gets non-finite pixels, quietly: callers tell such points by their depth."""
         points = np.asarray(points, dtype=np.float64)
         homogeneous = np.concatenate([points, np.ones(points.shape[:-1] + (1,))], axis=-1)
         camera_space = homogeneous @ self.view_matrix().T
         clip = camera_space @ self.projection_matrix(width / height).T
-        ndc = clip[..., :3] / clip[..., 3:4]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ndc = clip[..., :3] / clip[..., 3:4]
         x = (ndc[..., 0] + 1.0) * 0.5 * width
         y = (1.0 - ndc[..., 1]) * 0.5 * height
         return np.stack([x, y, -camera_space[..., 2]], axis=-1)
@@ -360,7 +362,11 @@ class CameraSpec:
         clean: dict[str, Any] = {}
         for key in ("eye", "target", "up", "position"):
             if key in data:
-                clean[key] = fields.point(data[key], fields.join(path, key), (3,)).tolist()
+                point = fields.point(data[key], fields.join(path, key), (3,))
+                if np.abs(point).max() > fields.MAX_COORDINATE:
+                    raise SceneError(f"{fields.join(path, key)}: coordinates beyond {fields.MAX_COORDINATE:g} overflow "
+                                     "the GPU's float32; bring the camera closer to the scene")
+                clean[key] = point.tolist()
         if "orientation" in data:
             q = fields.numbers_list(data["orientation"], fields.join(path, "orientation"), length=4,
                                what="quaternion components [w, x, y, z]")

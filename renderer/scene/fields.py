@@ -34,6 +34,9 @@ class SceneError(ValueError):
 MAX_NESTING_DEPTH = 64
 #: Most items one JSON list of a scene may hold (points, numbers, objects): reading is per item in Python.
 MAX_LIST_LENGTH = 100_000
+#: Largest magnitude of a world coordinate (an object's points after its transform, a camera's eye, target
+#: and position): the GPU works in float32, whose squares and dot products of larger coordinates overflow.
+MAX_COORDINATE = 1e18
 
 
 def check_nesting(value: Any, path: str = "scene") -> None:

@@ -62,9 +62,9 @@ SAMPLE_COUNTS = (1, 2, 4, 8)
 MAX_IMAGE_SIDE = 32768
 #: Most objects one scene may hold: each is validated and drawn on its own.
 MAX_OBJECTS = 10_000
-#: Largest magnitude of a world coordinate (an object's points after its transform): the GPU works in
-#: float32, whose squares and dot products of larger coordinates overflow.
-MAX_COORDINATE = 1e18
+#: Largest magnitude of a world coordinate (:data:`fields.MAX_COORDINATE`: objects after their transform,
+#: and the camera's points).
+MAX_COORDINATE = fields.MAX_COORDINATE
 #: Smallest non-zero extent (longest side of its box) of an object in the world: float32 squares of smaller
 #: differences underflow (a single point, extent 0, is drawn as a dot).
 MIN_EXTENT = 1e-18

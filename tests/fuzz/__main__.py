@@ -52,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
         counts.setdefault(target, Counter())[outcome.kind] += 1
         if outcome.failed or outcome.kind in ("blank", "warning"):
             digest = hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:12]
-            name = f"{outcome.kind}-{target}-{digest}.txt"
+            name = f"{outcome.kind}-{target.replace('/', '-')}-{digest}.txt"  # targets such as scene/cpu
             (out / name).write_text(text, encoding="utf-8", errors="surrogatepass")
             findings.append({"target": target, "kind": outcome.kind, "detail": outcome.detail, "file": name})
             print(f"{outcome.kind}: {target}: {outcome.detail} -> {out / name}", flush=True)

@@ -34,6 +34,14 @@ SCENES: dict[str, str] = {
     "teapot times 1e300": _scene({**_TEAPOT, "transform": {"scale": 1e300}}),
     "weight ratio 2e8 (the 30-minute run's hang)": _scene({"type": "bezier", "control_points": [[0, 0], [2, 3.2], [4, 0]],
                                                           "weights": [1, 200000000.0, 1]}),
+    "camera eye at 1e300 (a long run's overflow warnings)": _scene(
+        {"type": "kappa", "closed": True, "points": [[0.2, 1.2], [1.4, 3.0], [2.2, 1.7], [3.8, 2.9], [3.4, 0.3]],
+         "style": {"curvature_comb": {"count": 240}}}, camera={"eye": [0, 0, 1e300]}),
+    "a labelled point in the eye's plane (a long run's divide warning)": _scene(
+        {"type": "bezier", "label": "chordal", "control_points": [[13.05, 7.05], [13.5, 7.05]]},
+        {"type": "catmull_rom", "label": "centripetal", "points": [[0, 0.2], [0.5, 1.8], [1.1, 1.9], [1.6, 0.3]],
+         "transform": {"translate": [0.6, 3, 3.2], "rotate_deg": [90, 0, 0]}},
+        camera={"eye": [0, 0, 5], "target": [0, 0, 0]}),
     "pole between samples": _scene({"type": "parametric", "x": "t", "y": "1/(t - 0.1234567)", "domain": [0, 1]}),
     "closed B-spline with explicit knots": _scene({"type": "bspline", "closed": True, "degree": 3,
                                                    "control_points": [[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]],
